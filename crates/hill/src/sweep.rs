@@ -25,6 +25,14 @@
 //! Each run holds the isometric equilibrium for [`HOLD`] seconds, then either clamps the
 //! force (`isotonic` protocol, load `F`) or starts a ramp (`isovelocity`, `dl_M/dt = v`).
 //!
+//! * **method**: `auto` runs as `bdf`. A run that settles ends in the stiff regime by
+//!   construction (what is left is the fast SE-damper mode, time constant
+//!   `d_PDE / k_SE`), where `dopri5` keeps its steps at the stability limit and its force
+//!   jitters by a few `1e-7` of itself (the tolerance acts on `l_SE`, whose distance from
+//!   the slack length is much shorter than `l_SE`); `auto` would switch in every run
+//!   anyway, and BDF converges onto the steady state. A method named in the scenario is
+//!   kept.
+//!
 //! # Steady-state criterion
 //! The watched quantity is `dl_M/dt` in force-clamp runs and `F_M` in ramps. A run counts
 //! as settled at the first output sample `t` (at least one window after the release or
@@ -34,7 +42,15 @@
 //! floor keeps a near-zero velocity at loads close to `F_M,0` from demanding
 //! unresolvable relative precision). For an exponential approach with time constant τ
 //! the remaining distance to the steady value is at most `1 / (1 - exp(-window / τ))`
-//! times the change over the window. A run that reaches `max_duration` without meeting
+//! times the change over the window.
+//!
+//! The criterion reads the run on its own grid of [`SAMPLES_PER_WINDOW`] samples per
+//! window (500 Hz for the default 20 ms), not at the scenario's output rate: a 10 kHz grid
+//! made building samples the largest cost of a sweep, and for the monotone approach of a
+//! settling run the spread over a window is set by its two ends. A recorded sweep
+//! (`sedof hill -o`) samples at a whole multiple of that rate, at least the scenario's
+//! output rate, and the criterion reads every `m`-th sample, so the same samples decide
+//! whether or not the sweep is recorded. A run that reaches `max_duration` without meeting
 //! the criterion, or fails, is kept and reported as not settled, and never enters a fit.
 
 use sedof_core::analytic::HillParams;
@@ -42,13 +58,19 @@ use sedof_core::integrate::{self, Control, RunError, Sink};
 use sedof_core::laws::{ForceLength, ForceLengthLaw};
 use sedof_core::model::activation::{Drive, Signal};
 use sedof_core::problem::{Problem, Sample};
-use sedof_core::scenario::{Initial, Protocol, Scenario};
+use sedof_core::scenario::{Initial, Method, Protocol, Scenario};
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Isometric hold before the release or ramp start, in s.
 pub const HOLD: f64 = 1e-3;
+
+/// Samples per settle window that the steady-state criterion reads.
+pub const SAMPLES_PER_WINDOW: f64 = 10.0;
+
+/// Shortest settle window in s (its sample grid would otherwise exceed 10 MHz).
+pub const MIN_WINDOW: f64 = 1e-6;
 
 /// How a steady point was produced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -110,11 +132,19 @@ impl Default for Settle {
 }
 
 impl Settle {
+    /// Rate of the samples the criterion reads, in Hz: [`SAMPLES_PER_WINDOW`] per window,
+    /// rounded up to a whole number so that a recording grid at `m` times this rate has
+    /// these sample times among its own, bit for bit (`k·m / (m·r)` and `k / r` are the same
+    /// correctly rounded quotient).
+    pub fn rate(&self) -> f64 {
+        (SAMPLES_PER_WINDOW / self.window).ceil()
+    }
+
     /// Checks the values: each names the field and its rule.
     pub fn check(&self) -> Result<(), HillError> {
         let mut bad = Vec::new();
-        if !(self.window > 0.0 && self.window.is_finite()) {
-            bad.push(format!("settle.window = {}: must be a finite number > 0 s", self.window));
+        if !(self.window >= MIN_WINDOW && self.window.is_finite()) {
+            bad.push(format!("settle.window = {}: must be a finite number >= {MIN_WINDOW} s", self.window));
         }
         if !(self.rtol > 0.0 && self.rtol < 1.0) {
             bad.push(format!("settle.rtol = {}: must be in (0, 1)", self.rtol));
@@ -198,6 +228,9 @@ impl Setup {
         let length = user.protocol.initial_length();
         base.protocol = Protocol::Isometric { length };
         base.duration = HOLD;
+        // Every run clones `base`; the input JSON stays with `original`.
+        base.resolved = serde_json::Value::Null;
+        base.description = None;
         let problem = Problem::new(base.clone()).map_err(|e| HillError::Input(format!("operating point: {e}")))?;
         let (ph, y) = problem.initial();
         let s = problem.snapshot(&ph, 0.0, y);
@@ -255,8 +288,20 @@ impl Setup {
         jobs
     }
 
-    /// The scenario of one run, with the settle cap as duration.
-    pub fn scenario(&self, job: &Job, settle: &Settle) -> Scenario {
+    /// How many output samples a run takes per sample the criterion reads: 1, or when
+    /// recording the smallest whole multiple of [`Settle::rate`] that reaches the
+    /// scenario's output rate.
+    pub fn samples_per_settle_sample(&self, settle: &Settle, record: bool) -> u64 {
+        if record {
+            (self.base.output.rate / settle.rate()).ceil().max(1.0) as u64
+        } else {
+            1
+        }
+    }
+
+    /// The scenario of one run, with the settle cap as duration and the output grid of
+    /// [`Setup::samples_per_settle_sample`].
+    pub fn scenario(&self, job: &Job, settle: &Settle, record: bool) -> Scenario {
         let mut s = self.base.clone();
         let expected_speed = match job.mode {
             Mode::Isotonic => self.predicted.velocity(job.target, self.f_m0).abs(),
@@ -269,8 +314,10 @@ impl Setup {
         };
         s.name = format!("{}-{}-{}", self.original.name, job.mode.name(), job.target);
         s.duration = HOLD + settle.max_duration;
-        // At least 100 samples per window, so the criterion sees the approach.
-        s.output.rate = s.output.rate.max(100.0 / settle.window);
+        s.output.rate = settle.rate() * self.samples_per_settle_sample(settle, record) as f64;
+        if s.solver.method == Method::Auto {
+            s.solver.method = Method::Bdf;
+        }
         s
     }
 }
@@ -317,6 +364,10 @@ struct SettleSink {
     highs: VecDeque<(f64, f64)>,
     flag: Arc<AtomicBool>,
     user: Option<Arc<AtomicBool>>,
+    /// The criterion reads sample 0, `every`, `2·every`, ...
+    every: u64,
+    /// Index of the next sample.
+    k: u64,
     settled: bool,
     last: Option<Sample>,
     spread: f64,
@@ -329,6 +380,11 @@ impl Sink for SettleSink {
         }
         if self.user.as_ref().is_some_and(|u| u.load(Ordering::Relaxed)) {
             self.flag.store(true, Ordering::Relaxed);
+        }
+        let k = self.k;
+        self.k += 1;
+        if !k.is_multiple_of(self.every) {
+            return Ok(());
         }
         self.last = Some(*s);
         let t = s.s.t;
@@ -379,18 +435,20 @@ pub fn run_job(
     settle: &Settle,
     user_cancel: Option<Arc<AtomicBool>>,
 ) -> Result<SteadyPoint, HillError> {
-    run_job_with(setup, job, settle, user_cancel, &mut integrate::NullSink)
+    run_job_with(setup, job, settle, user_cancel, &mut integrate::NullSink, false)
 }
 
-/// As [`run_job`], also streaming every sample to `extra` (e.g. a recorder).
+/// As [`run_job`], also streaming every sample to `extra` (e.g. a recorder); with
+/// `record`, at the scenario's output rate (see [`Setup::samples_per_settle_sample`]).
 pub fn run_job_with(
     setup: &Setup,
     job: &Job,
     settle: &Settle,
     user_cancel: Option<Arc<AtomicBool>>,
     extra: &mut dyn Sink,
+    record: bool,
 ) -> Result<SteadyPoint, HillError> {
-    let scenario = setup.scenario(job, settle);
+    let scenario = setup.scenario(job, settle, record);
     let problem = match Problem::new(scenario) {
         Ok(p) => p,
         Err(e) => {
@@ -420,6 +478,8 @@ pub fn run_job_with(
         highs: VecDeque::new(),
         flag: flag.clone(),
         user: user_cancel.clone(),
+        every: setup.samples_per_settle_sample(settle, record),
+        k: 0,
         settled: false,
         last: None,
         spread: f64::NAN,
@@ -530,23 +590,27 @@ pub fn run_all(
     type Slot = Option<(Result<SteadyPoint, HillError>, Vec<Trace>)>;
     let results: Mutex<Vec<Slot>> = Mutex::new(vec![None; jobs.len()]);
     let threads = threads.clamp(1, jobs.len().max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= jobs.len() {
-                    break;
-                }
-                let mut traces = TraceSink::default();
-                let r = if record {
-                    run_job_with(setup, &jobs[i], settle, cancel.clone(), &mut traces)
-                } else {
-                    run_job(setup, &jobs[i], settle, cancel.clone())
-                };
-                results.lock().expect("no worker panics while holding the lock")[i] = Some((r, traces.0));
-                progress();
-            });
+    let work = || loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= jobs.len() {
+            break;
         }
+        let mut traces = TraceSink::default();
+        let r = if record {
+            run_job_with(setup, &jobs[i], settle, cancel.clone(), &mut traces, true)
+        } else {
+            run_job(setup, &jobs[i], settle, cancel.clone())
+        };
+        results.lock().expect("no worker panics while holding the lock")[i] = Some((r, traces.0));
+        progress();
+    };
+    // The calling thread is one of the workers (a sweep of 20 runs takes about 2 ms of
+    // CPU, so a thread start of about 30 µs is worth saving).
+    std::thread::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(work);
+        }
+        work();
     });
     let mut points = Vec::with_capacity(jobs.len());
     let mut traces = Vec::with_capacity(jobs.len());

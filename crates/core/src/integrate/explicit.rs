@@ -5,17 +5,23 @@
 //! hands it chunks of at most [`CHUNK`] steps (stopping it through `solout`) and restarts
 //! from the last state and step size; memory stays flat however long the run.
 //!
+//! The state is a stack vector (`SVector<f64, N>`, one instantiation per state count of
+//! [`Layout`](crate::problem::Layout)): with a heap `DVector` every stage, every step's
+//! dense-output coefficients and every interpolated sample allocated, which cost more
+//! than the right-hand side itself.
+//!
 //! Only `Dopri5` is offered from this crate: its `Dop853` uses a wrong node for
 //! time-dependent right-hand sides (upstream issue, fix unmerged), and every kinematic
 //! phase here depends on `t`.
 
 use super::driver::Driver;
 use super::RunError;
+use crate::problem::MAX_STATES;
 use crate::problem::{Phase, Problem};
 use crate::scenario::Method;
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::dop_shared::{IntegrationError, OutputType};
-use ode_solvers::{DVector, Dopri5, System};
+use ode_solvers::{Dopri5, SVector, System};
 use std::cell::Cell;
 
 /// Steps per chunk handed to `ode_solvers`.
@@ -29,28 +35,28 @@ const STALL_SHARE: f64 = 0.01;
 /// after a few hundred steps rather than a few thousand.
 const N_STIFF: u32 = 100;
 
-struct Rhs<'a> {
+struct Rhs<'a, const N: usize> {
     p: &'a Problem,
     ph: Phase,
     evals: Cell<u64>,
     /// Times and states of the accepted steps of the current chunk.
-    steps: Vec<(f64, Vec<f64>)>,
+    steps: Vec<(f64, SVector<f64, N>)>,
     stop_after: usize,
 }
 
 /// `ode_solvers` owns its system; lending it a reference lets the driver read the steps
 /// back after the chunk.
-struct Lend<'r, 'a>(&'r mut Rhs<'a>);
+struct Lend<'r, 'a, const N: usize>(&'r mut Rhs<'a, N>);
 
-impl System<f64, DVector<f64>> for Lend<'_, '_> {
-    fn system(&self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+impl<const N: usize> System<f64, SVector<f64, N>> for Lend<'_, '_, N> {
+    fn system(&self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
         let r = &*self.0;
         r.evals.set(r.evals.get() + 1);
         r.p.rhs(&r.ph, t, y.as_slice(), dy.as_mut_slice());
     }
 
-    fn solout(&mut self, t: f64, y: &DVector<f64>, _dy: &DVector<f64>) -> bool {
-        self.0.steps.push((t, y.as_slice().to_vec()));
+    fn solout(&mut self, t: f64, y: &SVector<f64, N>, _dy: &SVector<f64, N>) -> bool {
+        self.0.steps.push((t, *y));
         self.0.steps.len() >= self.0.stop_after
     }
 }
@@ -66,19 +72,43 @@ pub(super) fn dopri5(
     fin: bool,
     switch_on_stiffness: bool,
 ) -> Result<Option<f64>, RunError> {
+    // One instantiation per state count a layout can have: 1 mechanical state and the
+    // 4 quadratures that every phase has, up to MAX_STATES.
+    const _: () = assert!(MAX_STATES == 10);
+    match y.len() {
+        5 => sized::<5>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        6 => sized::<6>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        7 => sized::<7>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        8 => sized::<8>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        9 => sized::<9>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        10 => sized::<10>(d, ph, t0, t1, y, fin, switch_on_stiffness),
+        n => unreachable!("a layout has 5 to {MAX_STATES} states, not {n}"),
+    }
+}
+
+fn sized<const N: usize>(
+    d: &mut Driver,
+    ph: &Phase,
+    t0: f64,
+    t1: f64,
+    y: &mut [f64],
+    fin: bool,
+    switch_on_stiffness: bool,
+) -> Result<Option<f64>, RunError> {
     let opts = d.p.scenario.solver;
     let mut t = t0;
     let mut h = 0.0;
     let span = t1 - t0;
     while t < t1 {
         let limit = CHUNK.min(d.steps_left().max(1) as usize);
-        let mut sys = Rhs { p: d.p, ph: *ph, evals: Cell::new(0), steps: Vec::with_capacity(limit), stop_after: limit };
+        let mut sys =
+            Rhs::<N> { p: d.p, ph: *ph, evals: Cell::new(0), steps: Vec::with_capacity(limit), stop_after: limit };
         let mut solver = Dopri5::from_param(
             Lend(&mut sys),
             t,
             t1,
             0.0,
-            DVector::from_column_slice(y),
+            SVector::<f64, N>::from_column_slice(y),
             opts.rtol,
             opts.atol,
             0.9,
@@ -91,7 +121,7 @@ pub(super) fn dopri5(
             N_STIFF,
             OutputType::Continuous,
         );
-        let mut dense = ContinuousOutputModel::default();
+        let mut dense = ContinuousOutputModel::new();
         let result = solver.integrate_with_continuous_output_model(&mut dense);
         drop(solver);
         let chunk_start = t;
@@ -110,9 +140,9 @@ pub(super) fn dopri5(
             if i + 1 == sys.steps.len() {
                 h = ts - t_prev;
             }
-            d.accepted(ph, Method::Dopri5, t_prev, *ts, ys, fin, &mut interp)?;
+            d.accepted(ph, Method::Dopri5, t_prev, *ts, ys.as_slice(), fin, &mut interp)?;
             t_prev = *ts;
-            y.copy_from_slice(ys);
+            y.copy_from_slice(ys.as_slice());
         }
         t = t_prev;
         match result {
