@@ -344,6 +344,94 @@ fn every_compression_reads_back_the_same_messages() {
     assert!(stderr(&o).contains("brotli"), "{}", stderr(&o));
 }
 
+/// Reads the whole file with the `mcap` crate's strictest linear reader (chunk, data
+/// section and summary CRCs validated, nothing after the end magic); returns how many
+/// records of each opcode it saw (the records inside chunks, not the chunks).
+fn strict_record_counts(buf: &[u8]) -> Result<BTreeMap<u8, usize>, mcap::McapError> {
+    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let opts = LinearReaderOptions::default()
+        .with_validate_chunk_crcs(true)
+        .with_validate_data_section_crc(true)
+        .with_validate_summary_section_crc(true)
+        .with_check_finishes_after_end_magic(true)
+        .with_record_length_limit(buf.len());
+    let mut reader = LinearReader::new_with_options(opts);
+    let mut rest = buf;
+    let mut counts = BTreeMap::new();
+    while let Some(event) = reader.next_event() {
+        match event? {
+            LinearReadEvent::ReadRequest(n) => {
+                let n = n.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { opcode, .. } => *counts.entry(opcode).or_insert(0) += 1,
+        }
+    }
+    Ok(counts)
+}
+
+#[test]
+fn every_crc_index_offset_and_statistic_checks_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = scenario("quick-release.json");
+    for kind in ["none", "lz4", "zstd"] {
+        let out = dir.path().join(format!("{kind}.mcap"));
+        run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--compression", kind]);
+        let r = read(&out);
+        let counts = strict_record_counts(&r.buf).expect("every record, CRC and length checks out");
+        // The check can fail: one flipped byte in the first chunk's data, or in the footer's
+        // summary CRC (the last 4 bytes before the closing magic).
+        let first = &r.summary.chunk_indexes[0];
+        for at in [first.chunk_start_offset + first.chunk_length / 2, r.buf.len() as u64 - 10] {
+            let mut bad = r.buf.clone();
+            bad[at as usize] ^= 0x10;
+            assert!(strict_record_counts(&bad).is_err(), "{kind}: a flipped byte at {at} went unnoticed");
+        }
+        let total: usize = r.messages.values().map(Vec::len).sum();
+        assert_eq!(counts.get(&0x05), Some(&total), "{kind}: message records");
+        let chunks = r.summary.chunk_indexes.len();
+        assert!(chunks >= 3, "{kind}: {chunks} chunks");
+        // (The reader unpacks chunks rather than reporting them; each has its indexes.)
+        let index_records: usize = r.summary.chunk_indexes.iter().map(|c| c.message_index_offsets.len()).sum();
+        assert_eq!(counts.get(&0x07), Some(&index_records), "{kind}: message index records");
+        assert_eq!(counts.get(&0x0C), Some(&3), "{kind}: metadata records");
+        assert_eq!(counts.get(&0x09), Some(&1), "{kind}: attachment records");
+        assert_eq!(counts.get(&0x0F), Some(&1), "{kind}: data end");
+
+        let st = r.summary.stats.as_ref().expect("statistics record");
+        assert_eq!(st.message_count as usize, total, "{kind}");
+        assert_eq!((st.schema_count, st.channel_count), (6, 6), "{kind}");
+        assert_eq!((st.metadata_count, st.attachment_count, st.chunk_count as usize), (3, 1, chunks), "{kind}");
+        let times = r.messages.values().flatten().map(|m| m.0);
+        let (lo, hi) = times.fold((u64::MAX, 0), |(lo, hi), t| (lo.min(t), hi.max(t)));
+        assert_eq!((st.message_start_time, st.message_end_time), (lo, hi), "{kind}");
+        for (id, ch) in &r.summary.channels {
+            let n = r.messages.get(&ch.topic).map_or(0, Vec::len) as u64;
+            assert_eq!(st.channel_message_counts.get(id).copied().unwrap_or(0), n, "{kind}: {}", ch.topic);
+        }
+
+        // Every message index entry leads to a message of its channel at its time.
+        let mut indexed = 0;
+        for ci in &r.summary.chunk_indexes {
+            assert!(ci.message_start_time <= ci.message_end_time);
+            for (ch, entries) in r.summary.read_message_indexes(&r.buf, ci).expect("message indexes") {
+                assert!(entries.windows(2).all(|w| w[0].log_time <= w[1].log_time), "{kind}: index order");
+                // Seeking unpacks the whole chunk each time: check a spread of entries.
+                let last = entries.len() - 1;
+                for e in entries.iter().enumerate().filter(|(i, _)| i % 97 == 0 || *i == last).map(|(_, e)| e) {
+                    let m = r.summary.seek_message(&r.buf, ci, e).expect("indexed message");
+                    assert_eq!((m.channel.id, m.log_time), (ch.id, e.log_time), "{kind}");
+                    assert!((ci.message_start_time..=ci.message_end_time).contains(&m.log_time));
+                }
+                indexed += entries.len();
+            }
+        }
+        assert_eq!(indexed, total, "{kind}: every message is indexed once");
+    }
+}
+
 #[test]
 fn without_o_the_file_is_named_after_the_scenario_and_bad_input_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();

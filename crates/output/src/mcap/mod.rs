@@ -18,35 +18,47 @@
 //! * Summary section with statistics, chunk, metadata and attachment indexes, and
 //!   message indexes after every chunk, so readers can seek.
 //!
-//! Messages are written as they come: memory use does not grow with the run (the writer
-//! holds one chunk, 1 MiB uncompressed, and its index). Zstd runs single-threaded: the
-//! output of multi-threaded zstd depends on how the work is split, and one compressor
-//! thread keeps the bytes the same on every machine.
+//! Messages are written as they come: memory use does not grow with the run (at most a
+//! few chunks of 1 MiB are in flight between the threads, plus the indexes).
 //!
-//! The MCAP writer (chunking, compression, indexes, file I/O) runs on a thread of its
-//! own: the simulation thread encodes messages into batches of about 64 KiB and hands
-//! them over through a bounded channel, so compression overlaps with simulation on a
-//! second core. The writer sees the same messages in the same order as a single-threaded
-//! one, so the bytes do not depend on the thread timing.
+//! Two threads share the work. The simulation thread encodes each message straight into
+//! the current chunk (record framing, JSON payload, message index entry). A full chunk
+//! goes to the writer thread, which seals it (CRC, one-shot compression of the whole
+//! chunk; see [`chunk`]) and writes it with its message indexes; when the writer is
+//! already a chunk behind, the simulation thread seals the chunk itself before handing it
+//! over, so compression runs on both cores. Sealing is a pure function of the chunk's
+//! bytes, and chunks are written in the order they were filled, so the file is the same
+//! byte for byte whichever thread sealed what. Zstd runs at level 1 with one thread per
+//! chunk: its output does not depend on the machine's core count.
+//!
+//! The file framing is written here ([`record`], [`file`]) rather than by the `mcap`
+//! crate's writer, which feeds its streaming compressor every record in seven small writes
+//! and made that call overhead, not compression, the largest cost of a run (see
+//! `docs/benchmarks.md`); the crate's reader checks every file in the tests.
 
 mod channels;
+mod chunk;
+mod file;
 pub mod inspect;
 mod json;
 mod meta;
+mod record;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
 pub use meta::RunInfo;
 
 use crate::atomic::AtomicFile;
 use channels::Field;
-use mcap::records::MessageHeader;
+use chunk::{ChunkBuf, Packer};
+use file::FileWriter;
 use sedof_core::integrate::{Sink, StepRecord};
 use sedof_core::problem::{Event, Problem, Sample};
-use std::collections::BTreeMap;
 use std::fmt;
-use std::io::{self, Seek, Write};
+use std::io::{self, Write};
 use std::path::Path;
-use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, SyncSender, TrySendError};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 
 /// Chunk compression.
@@ -84,11 +96,12 @@ impl Compression {
         }
     }
 
-    fn to_mcap(self) -> Option<mcap::Compression> {
+    /// The chunk record's `compression` string.
+    fn mcap_name(self) -> &'static str {
         match self {
-            Compression::None => None,
-            Compression::Lz4 => Some(mcap::Compression::Lz4),
-            Compression::Zstd => Some(mcap::Compression::Zstd),
+            Compression::None => "",
+            Compression::Lz4 => "lz4",
+            Compression::Zstd => "zstd",
         }
     }
 }
@@ -124,79 +137,70 @@ impl Default for McapOptions {
     }
 }
 
-fn mcap_err(e: mcap::McapError) -> io::Error {
-    match e {
-        mcap::McapError::Io(e) => e,
-        e => io::Error::other(e),
-    }
-}
-
 #[derive(Debug, Clone, Copy)]
 struct Chan {
     id: u16,
     seq: u32,
 }
 
-/// Bytes per batch handed to the writer thread.
-const BATCH_BYTES: usize = 64 << 10;
-/// Batches in flight (bounds the memory between the threads).
-const BATCHES: usize = 4;
+/// Bytes of a message record before its payload (opcode, length, channel, sequence,
+/// log and publish time).
+const MESSAGE_HEAD: usize = 31;
+/// Full chunks waiting for the writer thread before the simulation thread seals the next
+/// one itself.
+const QUEUED: usize = 3;
 
-/// Encoded messages on their way to the writer thread.
-#[derive(Debug, Default)]
-struct Batch {
-    data: Vec<u8>,
-    /// `(channel id, sequence, time in ns, end offset in data)` per message.
-    msgs: Vec<(u16, u32, u64, usize)>,
-}
+type Worker<W> = JoinHandle<(FileWriter<W>, io::Result<()>)>;
 
-type Worker<W> = JoinHandle<(mcap::Writer<W>, io::Result<()>)>;
-
-/// Streams a run into an MCAP file (any `Write + Seek`; [`McapSink::create`] for a file
-/// that appears only when finished).
-pub struct McapSink<W: Write + Seek + Send + 'static = AtomicFile> {
-    /// Full batches to the writer thread.
-    to_writer: Option<SyncSender<Batch>>,
-    /// Emptied batches back from it.
-    free: Receiver<Batch>,
+/// Streams a run into an MCAP file (any `Write`; [`McapSink::create`] for a file that
+/// appears only when finished).
+pub struct McapSink<W: Write + Send + 'static = AtomicFile> {
+    /// Full chunks to the writer thread.
+    to_writer: Option<SyncSender<ChunkBuf>>,
+    /// Emptied chunks back from it, for reuse.
+    free: Receiver<ChunkBuf>,
+    /// Set by the writer thread on its first error.
+    failed: Arc<AtomicBool>,
     worker: Option<Worker<W>>,
-    /// Messages are encoded straight into the batch: nothing is allocated per sample.
-    batch: Batch,
+    /// The chunk being filled: messages are encoded straight into it.
+    chunk: ChunkBuf,
+    chunk_size: usize,
+    compression: Compression,
+    /// The simulation thread's compressor, for chunks it seals itself.
+    packer: Packer,
     chans: [Chan; 6],
     messages: u64,
     payload_bytes: u64,
 }
 
-/// The writer thread: writes every message of every batch, returns the batches for
-/// reuse, and hands the writer back when the channel closes. After a write error it keeps
-/// draining (so the sender never blocks) and reports the first error.
-fn writer_loop<W: Write + Seek>(
-    mut w: mcap::Writer<W>,
-    batches: Receiver<Batch>,
-    free: SyncSender<Batch>,
-) -> (mcap::Writer<W>, io::Result<()>) {
+/// The writer thread: seals (if not yet sealed) and writes every chunk in the order it
+/// comes, returns the emptied chunks for reuse, and hands the file back when the channel
+/// closes. After a write error it keeps draining (so the sender never blocks), raises
+/// `failed`, and reports the first error.
+fn writer_loop<W: Write>(
+    mut f: FileWriter<W>,
+    chunks: Receiver<ChunkBuf>,
+    free: SyncSender<ChunkBuf>,
+    failed: Arc<AtomicBool>,
+    compression: Compression,
+) -> (FileWriter<W>, io::Result<()>) {
+    let mut packer = Packer::default();
     let mut result = Ok(());
-    for mut b in batches {
+    for mut c in chunks {
         if result.is_ok() {
-            let mut start = 0;
-            for &(channel_id, sequence, time, end) in &b.msgs {
-                let header = MessageHeader { channel_id, sequence, log_time: time, publish_time: time };
-                if let Err(e) = w.write_to_known_channel(&header, &b.data[start..end]) {
-                    result = Err(mcap_err(e));
-                    break;
-                }
-                start = end;
+            result = c.seal(compression, &mut packer).and_then(|()| f.chunk(&c));
+            if result.is_err() {
+                failed.store(true, Ordering::Relaxed);
             }
         }
-        b.data.clear();
-        b.msgs.clear();
+        c.clear();
         // The sink may already be gone (dropped after an error): nothing to return to.
-        let _ = free.try_send(b);
+        let _ = free.try_send(c);
     }
-    (w, result)
+    (f, result)
 }
 
-impl<W: Write + Seek + Send + 'static> fmt::Debug for McapSink<W> {
+impl<W: Write + Send + 'static> fmt::Debug for McapSink<W> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("McapSink").field("messages", &self.messages).finish_non_exhaustive()
     }
@@ -219,18 +223,11 @@ impl McapSink<AtomicFile> {
     }
 }
 
-impl<W: Write + Seek + Send + 'static> McapSink<W> {
+impl<W: Write + Send + 'static> McapSink<W> {
     /// Writes the header, schemas, channels, the `scenario` and `model` metadata and the
     /// scenario attachment.
     pub fn new(out: W, problem: &Problem, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
-        let options = mcap::WriteOptions::new()
-            .compression(opts.compression.to_mcap())
-            .compression_level(opts.compression.level())
-            .compression_threads(0)
-            .chunk_size(Some(opts.chunk_size))
-            .profile("")
-            .library(format!("sedof {}; {}", env!("CARGO_PKG_VERSION"), mcap::LIBRARY_IDENTIFIER));
-        let mut w = options.create(out).map_err(mcap_err)?;
+        let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
         let specs: [(&str, &str, serde_json::Value); 6] = [
             (
                 "/muscle/state",
@@ -279,43 +276,35 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
                 channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
             ),
         ];
-        // Metadata and attachment first: records outside chunks end the current chunk, and
-        // schemas and channels then open the first chunk together with the first messages.
-        for m in meta::start_records(problem) {
-            w.write_metadata(&m).map_err(mcap_err)?;
-        }
-        if let Some(sf) = scenario {
-            w.attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: sf.name.to_string(),
-                media_type: "application/json".to_string(),
-                data: std::borrow::Cow::Borrowed(sf.bytes),
-            })
-            .map_err(mcap_err)?;
-        }
-        let empty = BTreeMap::new();
         let mut chans = [Chan { id: 0, seq: 0 }; 6];
         for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
             let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-            let sid = w.add_schema(schema_name, "jsonschema", &data).map_err(mcap_err)?;
-            chans[i].id = w.add_channel(sid, topic, "json", &empty).map_err(mcap_err)?;
+            chans[i].id = f.add_channel(i, topic, schema_name, &data, "json")?;
         }
-        let (to_writer, batches) = mpsc::sync_channel::<Batch>(BATCHES);
-        let (give_back, free) = mpsc::sync_channel::<Batch>(BATCHES + 1);
-        for _ in 0..BATCHES {
-            let _ = give_back.try_send(Batch {
-                data: Vec::with_capacity(BATCH_BYTES + 4096),
-                msgs: Vec::with_capacity(BATCH_BYTES / 128),
-            });
+        for m in meta::start_records(problem) {
+            f.metadata(&m.name, &m.metadata)?;
         }
-        let worker =
-            std::thread::Builder::new().name("mcap-writer".into()).spawn(move || writer_loop(w, batches, give_back))?;
+        if let Some(sf) = scenario {
+            f.attachment(sf.name, "application/json", sf.bytes)?;
+        }
+        let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 30) as usize;
+        let (to_writer, chunks) = mpsc::sync_channel::<ChunkBuf>(QUEUED);
+        let (give_back, free) = mpsc::sync_channel::<ChunkBuf>(QUEUED + 3);
+        let failed = Arc::new(AtomicBool::new(false));
+        let compression = opts.compression;
+        let flag = failed.clone();
+        let worker = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || writer_loop(f, chunks, give_back, flag, compression))?;
         Ok(Self {
             to_writer: Some(to_writer),
             free,
+            failed,
             worker: Some(worker),
-            batch: Batch::default(),
+            chunk: ChunkBuf::with_capacity(chunk_size + (64 << 10)),
+            chunk_size,
+            compression,
+            packer: Packer::default(),
             chans,
             messages: 0,
             payload_bytes: 0,
@@ -333,36 +322,49 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
     }
 
     fn put<T>(&mut self, ch: usize, t: f64, fields: &[Field<T>], v: &T) -> io::Result<()> {
-        let start = self.batch.data.len();
-        channels::encode(&mut self.batch.data, fields, v);
+        let before = self.chunk.records.len();
         let c = &mut self.chans[ch];
-        self.batch.msgs.push((c.id, c.seq, ns(t), self.batch.data.len()));
+        let (id, seq) = (c.id, c.seq);
         c.seq = c.seq.wrapping_add(1);
+        self.chunk.message(ch, id, seq, ns(t), |out| channels::encode(out, fields, v));
         self.messages += 1;
-        self.payload_bytes += (self.batch.data.len() - start) as u64;
-        if self.batch.data.len() >= BATCH_BYTES {
-            self.send_batch()?;
+        self.payload_bytes += (self.chunk.records.len() - before - MESSAGE_HEAD) as u64;
+        if self.chunk.records.len() >= self.chunk_size {
+            self.send_chunk()?;
         }
         Ok(())
     }
 
-    /// Hands the current batch to the writer thread and takes an empty one back.
-    fn send_batch(&mut self) -> io::Result<()> {
-        if self.batch.msgs.is_empty() {
+    /// Hands the current chunk to the writer thread (sealed here first if the writer is
+    /// busy) and starts an empty one.
+    fn send_chunk(&mut self) -> io::Result<()> {
+        if self.failed.load(Ordering::Relaxed) {
+            return Err(self.writer_error());
+        }
+        if self.chunk.messages == 0 {
             return Ok(());
         }
+        let next = self.free.try_recv().unwrap_or_else(|_| ChunkBuf::with_capacity(self.chunk_size + (64 << 10)));
+        let full = std::mem::replace(&mut self.chunk, next);
         let Some(tx) = &self.to_writer else { return Err(io::Error::other("MCAP writer already finished")) };
-        // Blocks only while the writer is BATCHES batches behind.
-        let next = self.free.recv().unwrap_or_default();
-        let full = std::mem::replace(&mut self.batch, next);
-        if tx.send(full).is_err() {
-            return Err(self.stop_writer().1.err().unwrap_or_else(|| io::Error::other("MCAP writer thread stopped")));
-        }
-        Ok(())
+        let sent = match tx.try_send(full) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(mut full)) => {
+                full.seal(self.compression, &mut self.packer)?;
+                tx.send(full).map_err(|_| ())
+            }
+            Err(TrySendError::Disconnected(_)) => Err(()),
+        };
+        sent.map_err(|()| self.writer_error())
+    }
+
+    /// Stops the writer thread and returns its error (or says it stopped).
+    fn writer_error(&mut self) -> io::Error {
+        self.stop_writer().1.err().unwrap_or_else(|| io::Error::other("MCAP writer thread stopped"))
     }
 
     /// Closes the channel and waits for the writer thread.
-    fn stop_writer(&mut self) -> (Option<mcap::Writer<W>>, io::Result<()>) {
+    fn stop_writer(&mut self) -> (Option<FileWriter<W>>, io::Result<()>) {
         self.to_writer = None;
         match self.worker.take() {
             Some(h) => match h.join() {
@@ -375,17 +377,22 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
 
     /// Writes the `run` metadata and the summary section; returns the output.
     pub fn finish(mut self, run: &RunInfo<'_>) -> io::Result<W> {
-        self.send_batch()?;
-        let (w, result) = self.stop_writer();
+        // The last chunk is sealed here, beside the writer still busy with earlier ones,
+        // rather than after them on the writer thread.
+        if self.chunk.messages > 0 {
+            self.chunk.seal(self.compression, &mut self.packer)?;
+        }
+        self.send_chunk()?;
+        let (f, result) = self.stop_writer();
         result?;
-        let mut w = w.ok_or_else(|| io::Error::other("MCAP writer thread stopped"))?;
-        w.write_metadata(&meta::run_record(run)).map_err(mcap_err)?;
-        w.finish().map_err(mcap_err)?;
-        Ok(w.into_inner())
+        let mut f = f.ok_or_else(|| io::Error::other("MCAP writer thread stopped"))?;
+        let m = meta::run_record(run);
+        f.metadata(&m.name, &m.metadata)?;
+        f.finish()
     }
 }
 
-impl<W: Write + Seek + Send + 'static> Drop for McapSink<W> {
+impl<W: Write + Send + 'static> Drop for McapSink<W> {
     /// Without [`McapSink::finish`] (an error path), the writer thread is stopped and its
     /// output dropped here, so an [`AtomicFile`] removes its temporary file before the
     /// process goes on.
@@ -399,7 +406,7 @@ fn ns(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-impl<W: Write + Seek + Send + 'static> Sink for McapSink<W> {
+impl<W: Write + Send + 'static> Sink for McapSink<W> {
     fn sample(&mut self, s: &Sample) -> io::Result<()> {
         let t = s.s.t;
         self.put(0, t, channels::STATE, s)?;
