@@ -35,14 +35,14 @@ fn mcap_run(problem: &Problem, text: &str, path: &Path, compression: Compression
         McapSink::new(file, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
     let report = integrate::run(problem, &mut sink, &Control::default());
     assert!(report.outcome.is_ok());
-    let (messages, payload) = (sink.messages(), sink.payload_bytes());
+    let messages = sink.messages();
     let info = RunInfo {
         report: &report,
         expected_samples: problem.scenario.sample_count(),
         version: "bench",
         wall_time_s: None,
     };
-    let w = sink.finish(&info).unwrap();
+    let (w, payload) = sink.finish_counted(&info).unwrap();
     drop(w);
     (messages, payload, std::fs::metadata(path).unwrap().len())
 }

@@ -7,6 +7,7 @@
 //! fixed), powers and the energy balance of Section 3.2, the enthalpy rate of Eq. (20),
 //! the efficiency of Eq. (21) and the maintenance heat of Eq. (22).
 
+#[cfg(test)]
 use super::json::Obj;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::{Event, Sample};
@@ -39,7 +40,9 @@ const fn f<T>(name: &'static str, unit: &'static str, doc: &'static str, get: Ge
     Field { name, unit, doc, get }
 }
 
-/// Appends one message of `fields` for `v` to `out`.
+/// Appends one message of `fields` for `v` to `out`: the plain writer, kept as the
+/// reference that the output's encoder ([`super::encode`]) is tested against.
+#[cfg(test)]
 pub(crate) fn encode<T>(out: &mut Vec<u8>, fields: &[Field<T>], v: &T) {
     let mut o = Obj::begin(out);
     for fd in fields {

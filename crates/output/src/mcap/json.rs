@@ -1,16 +1,21 @@
-//! A tiny JSON object writer for the hot path: objects appended to one reused buffer, keys and enum strings
-//! known at compile time, numbers by [`write_f64`] (shortest round-trip text, `null` for
-//! anything non-finite, so a message never carries `NaN`, which JSON cannot express).
+//! JSON pieces for messages: string literals, the key rule, and [`Obj`], a plain object
+//! writer (keys and enum strings known at compile time, numbers by [`write_f64`]:
+//! shortest round-trip text, `null` for anything non-finite, so a message never carries
+//! `NaN`, which JSON cannot express). `Obj` is the reference the output's faster encoder
+//! (`super::encode`) is tested against.
 
+#[cfg(test)]
 use crate::number::write_f64;
 use std::io::Write as _;
 
 /// Writes one flat JSON object into a caller's buffer, field by field.
+#[cfg(test)]
 pub(crate) struct Obj<'a> {
     out: &'a mut Vec<u8>,
     first: bool,
 }
 
+#[cfg(test)]
 impl<'a> Obj<'a> {
     /// Opens an object at the end of `out` (messages are appended to a batch buffer).
     pub(crate) fn begin(out: &'a mut Vec<u8>) -> Self {

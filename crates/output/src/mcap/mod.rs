@@ -21,45 +21,47 @@
 //! Messages are written as they come: memory use does not grow with the run (at most a
 //! few chunks of 1 MiB are in flight between the threads, plus the indexes).
 //!
-//! Two threads share the work. The simulation thread encodes each message straight into
-//! the current chunk (record framing, JSON payload, message index entry). A full chunk
-//! goes to the writer thread, which seals it (CRC, one-shot compression of the whole
-//! chunk; see [`chunk`]) and writes it with its message indexes; when the writer is
-//! already a chunk behind, the simulation thread seals the chunk itself before handing it
-//! over, so compression runs on both cores. Sealing is a pure function of the chunk's
-//! bytes, and chunks are written in the order they were filled, so the file is the same
-//! byte for byte whichever thread sealed what. Zstd runs at level 1 with one thread per
-//! chunk: its output does not depend on the machine's core count.
+//! Two threads share the work. The simulation thread copies what the run hands over
+//! (samples, steps, events) into a batch; a full batch (about one chunk, 1 MiB of JSON,
+//! decided from the items alone) is queued. Building a chunk from a batch (record
+//! framing, JSON payload, message indexes, then CRC and one-shot compression) is done by
+//! the writer thread, or by the simulation thread when the writer is two batches behind
+//! and at the end of the run ([`pipe`]). Chunks are written in batch order and building
+//! does not depend on the thread, so the file is the same byte for byte however the work
+//! was shared (a test forces each schedule). Zstd runs at level 1, one thread per chunk:
+//! its output does not depend on the machine's core count.
 //!
 //! The file framing is written here ([`record`], [`file`]) rather than by the `mcap`
 //! crate's writer, which feeds its streaming compressor every record in seven small writes
 //! and made that call overhead, not compression, the largest cost of a run (see
 //! `docs/benchmarks.md`); the crate's reader checks every file in the tests.
 
+mod batch;
 mod channels;
 mod chunk;
+mod encode;
 mod file;
 pub mod inspect;
 mod json;
 mod meta;
+mod pipe;
 mod record;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
 pub use meta::RunInfo;
 
 use crate::atomic::AtomicFile;
-use channels::Field;
-use chunk::{ChunkBuf, Packer};
+use batch::{Batch, Item};
+use chunk::SLOTS;
 use file::FileWriter;
+use pipe::Pipe;
 use sedof_core::integrate::{Sink, StepRecord};
 use sedof_core::problem::{Event, Problem, Sample};
+#[cfg(test)]
+use std::collections::BTreeMap;
 use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{self, Receiver, SyncSender, TrySendError};
-use std::sync::Arc;
-use std::thread::JoinHandle;
 
 /// Chunk compression.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -137,67 +139,15 @@ impl Default for McapOptions {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Chan {
-    id: u16,
-    seq: u32,
-}
-
-/// Bytes of a message record before its payload (opcode, length, channel, sequence,
-/// log and publish time).
-const MESSAGE_HEAD: usize = 31;
-/// Full chunks waiting for the writer thread before the simulation thread seals the next
-/// one itself.
-const QUEUED: usize = 3;
-
-type Worker<W> = JoinHandle<(FileWriter<W>, io::Result<()>)>;
-
 /// Streams a run into an MCAP file (any `Write`; [`McapSink::create`] for a file that
 /// appears only when finished).
 pub struct McapSink<W: Write + Send + 'static = AtomicFile> {
-    /// Full chunks to the writer thread.
-    to_writer: Option<SyncSender<ChunkBuf>>,
-    /// Emptied chunks back from it, for reuse.
-    free: Receiver<ChunkBuf>,
-    /// Set by the writer thread on its first error.
-    failed: Arc<AtomicBool>,
-    worker: Option<Worker<W>>,
-    /// The chunk being filled: messages are encoded straight into it.
-    chunk: ChunkBuf,
+    /// The batches on their way to the writer thread.
+    pipe: Option<Pipe<W>>,
+    /// The batch being filled: what the run hands over is copied into it.
+    batch: Batch,
     chunk_size: usize,
-    compression: Compression,
-    /// The simulation thread's compressor, for chunks it seals itself.
-    packer: Packer,
-    chans: [Chan; 6],
     messages: u64,
-    payload_bytes: u64,
-}
-
-/// The writer thread: seals (if not yet sealed) and writes every chunk in the order it
-/// comes, returns the emptied chunks for reuse, and hands the file back when the channel
-/// closes. After a write error it keeps draining (so the sender never blocks), raises
-/// `failed`, and reports the first error.
-fn writer_loop<W: Write>(
-    mut f: FileWriter<W>,
-    chunks: Receiver<ChunkBuf>,
-    free: SyncSender<ChunkBuf>,
-    failed: Arc<AtomicBool>,
-    compression: Compression,
-) -> (FileWriter<W>, io::Result<()>) {
-    let mut packer = Packer::default();
-    let mut result = Ok(());
-    for mut c in chunks {
-        if result.is_ok() {
-            result = c.seal(compression, &mut packer).and_then(|()| f.chunk(&c));
-            if result.is_err() {
-                failed.store(true, Ordering::Relaxed);
-            }
-        }
-        c.clear();
-        // The sink may already be gone (dropped after an error): nothing to return to.
-        let _ = free.try_send(c);
-    }
-    (f, result)
 }
 
 impl<W: Write + Send + 'static> fmt::Debug for McapSink<W> {
@@ -276,10 +226,10 @@ impl<W: Write + Send + 'static> McapSink<W> {
                 channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
             ),
         ];
-        let mut chans = [Chan { id: 0, seq: 0 }; 6];
+        let mut ids = [0u16; SLOTS];
         for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
             let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-            chans[i].id = f.add_channel(i, topic, schema_name, &data, "json")?;
+            ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
         }
         for m in meta::start_records(problem) {
             f.metadata(&m.name, &m.metadata)?;
@@ -288,136 +238,172 @@ impl<W: Write + Send + 'static> McapSink<W> {
             f.attachment(sf.name, "application/json", sf.bytes)?;
         }
         let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 30) as usize;
-        let (to_writer, chunks) = mpsc::sync_channel::<ChunkBuf>(QUEUED);
-        let (give_back, free) = mpsc::sync_channel::<ChunkBuf>(QUEUED + 3);
-        let failed = Arc::new(AtomicBool::new(false));
-        let compression = opts.compression;
-        let flag = failed.clone();
-        let worker = std::thread::Builder::new()
-            .name("mcap-writer".into())
-            .spawn(move || writer_loop(f, chunks, give_back, flag, compression))?;
-        Ok(Self {
-            to_writer: Some(to_writer),
-            free,
-            failed,
-            worker: Some(worker),
-            chunk: ChunkBuf::with_capacity(chunk_size + (64 << 10)),
-            chunk_size,
-            compression,
-            packer: Packer::default(),
-            chans,
-            messages: 0,
-            payload_bytes: 0,
-        })
+        // Room for a chunk's records: the target size and the sample that crosses it.
+        let pipe = Pipe::start(f, ids, opts.compression, chunk_size + (64 << 10))?;
+        Ok(Self { batch: pipe.fresh([0; SLOTS]), pipe: Some(pipe), chunk_size, messages: 0 })
     }
 
-    /// Messages written so far.
+    /// See [`Pipe::set_backlog`].
+    #[cfg(test)]
+    fn set_backlog(&mut self, backlog: usize) {
+        if let Some(p) = &mut self.pipe {
+            p.set_backlog(backlog);
+        }
+    }
+
+    /// Messages handed to the file so far.
     pub fn messages(&self) -> u64 {
         self.messages
     }
 
-    /// Uncompressed message payload written so far, in bytes.
-    pub fn payload_bytes(&self) -> u64 {
-        self.payload_bytes
-    }
-
-    fn put<T>(&mut self, ch: usize, t: f64, fields: &[Field<T>], v: &T) -> io::Result<()> {
-        let before = self.chunk.records.len();
-        let c = &mut self.chans[ch];
-        let (id, seq) = (c.id, c.seq);
-        c.seq = c.seq.wrapping_add(1);
-        self.chunk.message(ch, id, seq, ns(t), |out| channels::encode(out, fields, v));
-        self.messages += 1;
-        self.payload_bytes += (self.chunk.records.len() - before - MESSAGE_HEAD) as u64;
-        if self.chunk.records.len() >= self.chunk_size {
-            self.send_chunk()?;
+    fn put(&mut self, item: Item, messages: u64) -> io::Result<()> {
+        self.messages += messages;
+        if self.batch.push(item, self.chunk_size) {
+            self.send_batch()?;
         }
         Ok(())
     }
 
-    /// Hands the current chunk to the writer thread (sealed here first if the writer is
-    /// busy) and starts an empty one.
-    fn send_chunk(&mut self) -> io::Result<()> {
-        if self.failed.load(Ordering::Relaxed) {
-            return Err(self.writer_error());
-        }
-        if self.chunk.messages == 0 {
+    /// Queues the current batch for the writer thread and starts an empty one.
+    fn send_batch(&mut self) -> io::Result<()> {
+        if self.batch.items.is_empty() {
             return Ok(());
         }
-        let next = self.free.try_recv().unwrap_or_else(|_| ChunkBuf::with_capacity(self.chunk_size + (64 << 10)));
-        let full = std::mem::replace(&mut self.chunk, next);
-        let Some(tx) = &self.to_writer else { return Err(io::Error::other("MCAP writer already finished")) };
-        let sent = match tx.try_send(full) {
-            Ok(()) => Ok(()),
-            Err(TrySendError::Full(mut full)) => {
-                full.seal(self.compression, &mut self.packer)?;
-                tx.send(full).map_err(|_| ())
-            }
-            Err(TrySendError::Disconnected(_)) => Err(()),
-        };
-        sent.map_err(|()| self.writer_error())
-    }
-
-    /// Stops the writer thread and returns its error (or says it stopped).
-    fn writer_error(&mut self) -> io::Error {
-        self.stop_writer().1.err().unwrap_or_else(|| io::Error::other("MCAP writer thread stopped"))
-    }
-
-    /// Closes the channel and waits for the writer thread.
-    fn stop_writer(&mut self) -> (Option<FileWriter<W>>, io::Result<()>) {
-        self.to_writer = None;
-        match self.worker.take() {
-            Some(h) => match h.join() {
-                Ok((w, r)) => (Some(w), r),
-                Err(_) => (None, Err(io::Error::other("MCAP writer thread panicked"))),
-            },
-            None => (None, Ok(())),
+        let Some(pipe) = &mut self.pipe else { return Err(io::Error::other("MCAP writer already finished")) };
+        let mut seq0 = self.batch.seq0;
+        for (s, n) in seq0.iter_mut().zip(self.batch.counts()) {
+            *s = s.wrapping_add(n);
         }
+        let next = pipe.fresh(seq0);
+        pipe.push(std::mem::replace(&mut self.batch, next))
+    }
+
+    /// Writes the `run` metadata and the summary section; returns the output and the
+    /// JSON payload bytes of all messages.
+    pub fn finish_counted(mut self, run: &RunInfo<'_>) -> io::Result<(W, u64)> {
+        self.send_batch()?;
+        let pipe = self.pipe.take().ok_or_else(|| io::Error::other("MCAP writer already finished"))?;
+        let (mut f, payload) = pipe.finish()?;
+        let m = meta::run_record(run);
+        f.metadata(&m.name, &m.metadata)?;
+        Ok((f.finish()?, payload))
     }
 
     /// Writes the `run` metadata and the summary section; returns the output.
-    pub fn finish(mut self, run: &RunInfo<'_>) -> io::Result<W> {
-        // The last chunk is sealed here, beside the writer still busy with earlier ones,
-        // rather than after them on the writer thread.
-        if self.chunk.messages > 0 {
-            self.chunk.seal(self.compression, &mut self.packer)?;
-        }
-        self.send_chunk()?;
-        let (f, result) = self.stop_writer();
-        result?;
-        let mut f = f.ok_or_else(|| io::Error::other("MCAP writer thread stopped"))?;
-        let m = meta::run_record(run);
-        f.metadata(&m.name, &m.metadata)?;
-        f.finish()
+    pub fn finish(self, run: &RunInfo<'_>) -> io::Result<W> {
+        self.finish_counted(run).map(|(w, _)| w)
     }
-}
-
-impl<W: Write + Send + 'static> Drop for McapSink<W> {
-    /// Without [`McapSink::finish`] (an error path), the writer thread is stopped and its
-    /// output dropped here, so an [`AtomicFile`] removes its temporary file before the
-    /// process goes on.
-    fn drop(&mut self) {
-        let _ = self.stop_writer();
-    }
-}
-
-/// Simulation time in s to MCAP time in ns (rounded; never negative).
-fn ns(t: f64) -> u64 {
-    (t * 1e9).round().max(0.0) as u64
 }
 
 impl<W: Write + Send + 'static> Sink for McapSink<W> {
     fn sample(&mut self, s: &Sample) -> io::Result<()> {
-        let t = s.s.t;
-        self.put(0, t, channels::STATE, s)?;
-        self.put(1, t, channels::FORCES, s)?;
-        self.put(2, t, channels::ENERGY, s)?;
-        self.put(3, t, channels::PROTOCOL, s)
+        self.put(Item::Sample(*s), 4)
     }
     fn step(&mut self, s: &StepRecord) -> io::Result<()> {
-        self.put(4, s.t, channels::STEP, s)
+        self.put(Item::Step(*s), 1)
     }
     fn event(&mut self, e: &Event) -> io::Result<()> {
-        self.put(5, e.t, channels::EVENT, e)
+        self.put(Item::Event(e.clone()), 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sedof_core::integrate::{self, Control};
+    use std::io::Cursor;
+
+    fn problem() -> Problem {
+        let text = include_str!("../../../../bench/scenarios/quick-release-1s.json");
+        let mut sc = sedof_core::scenario::Scenario::from_json(text).unwrap();
+        sc.duration = 0.25;
+        Problem::new(sc).unwrap()
+    }
+
+    /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::set_backlog`.
+    fn write<W: Write + Send + 'static>(
+        p: &Problem,
+        out: W,
+        opts: &McapOptions,
+        backlog: Option<usize>,
+    ) -> (sedof_core::integrate::Report, io::Result<(W, u64)>) {
+        let mut sink = McapSink::new(out, p, None, opts).unwrap();
+        if let Some(b) = backlog {
+            sink.set_backlog(b);
+        }
+        let report = integrate::run(p, &mut sink, &Control::default());
+        let info = RunInfo {
+            report: &report,
+            expected_samples: p.scenario.sample_count(),
+            version: "test",
+            wall_time_s: None,
+        };
+        let r = sink.finish_counted(&info);
+        (report, r)
+    }
+
+    #[test]
+    fn the_bytes_do_not_depend_on_which_thread_builds_the_chunks() {
+        let p = problem();
+        for compression in Compression::ALL {
+            // Small chunks, so there are many and the queue fills.
+            let opts = McapOptions { compression, chunk_size: 32 << 10 };
+            let mut files = Vec::new();
+            for backlog in [None, Some(1), Some(usize::MAX)] {
+                let (report, r) = write(&p, Cursor::new(Vec::new()), &opts, backlog);
+                report.outcome.unwrap();
+                let (out, payload) = r.unwrap();
+                files.push((out.into_inner(), payload));
+            }
+            assert!(files.windows(2).all(|w| w[0] == w[1]), "{compression}: schedules change the file");
+            let buf = &files[0].0;
+            let summary = mcap::Summary::read(buf).unwrap().unwrap();
+            assert!(summary.chunk_indexes.len() > 20, "{compression}: {} chunks", summary.chunk_indexes.len());
+            let mut seqs: BTreeMap<u16, Vec<u32>> = BTreeMap::new();
+            let mut payload = 0;
+            for m in mcap::MessageStream::new(buf).unwrap() {
+                let m = m.unwrap();
+                payload += m.data.len() as u64;
+                seqs.entry(m.channel.id).or_default().push(m.sequence);
+            }
+            assert_eq!(payload, files[0].1, "{compression}: payload count");
+            for (id, s) in seqs {
+                assert!(s.iter().enumerate().all(|(i, &q)| q as usize == i), "{compression}: channel {id} sequence");
+            }
+        }
+    }
+
+    /// Accepts `limit` bytes, then fails every write.
+    struct Full {
+        written: usize,
+        limit: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            if self.written + b.len() > self.limit {
+                return Err(io::Error::new(io::ErrorKind::StorageFull, "disk full (test)"));
+            }
+            self.written += b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_write_error_reaches_the_run_and_nothing_hangs() {
+        let p = problem();
+        for backlog in [None, Some(1), Some(usize::MAX)] {
+            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 32 << 10 };
+            let (report, r) = write(&p, Full { written: 0, limit: 200 << 10 }, &opts, backlog);
+            let err = match (report.outcome, r) {
+                (Err(sedof_core::integrate::RunError::Output(e)), _) => e.to_string(),
+                (Ok(()), Err(e)) => e.to_string(),
+                (a, b) => panic!("{backlog:?}: the error was lost: {a:?} / {:?}", b.map(|_| ())),
+            };
+            assert!(err.contains("disk full"), "{backlog:?}: {err}");
+        }
     }
 }

@@ -32,6 +32,10 @@ pub(crate) const DATA_END: u8 = 0x0F;
 /// Bytes of a record's opcode and length prefix.
 pub(crate) const PREFIX: usize = 9;
 
+/// Bytes of a message record before its payload (prefix, channel, sequence, log and
+/// publish time).
+pub(crate) const MESSAGE_HEAD: usize = PREFIX + 2 + 4 + 8 + 8;
+
 /// Appends an opcode and a placeholder length; returns where the record starts, for
 /// [`end`].
 pub(crate) fn begin(out: &mut Vec<u8>, op: u8) -> usize {
