@@ -31,12 +31,20 @@ fn prop(kind: &str, unit: &str, doc: &str) -> Value {
     json!({"type": kind, "description": format!("{doc} [{unit}]")})
 }
 
+/// A number that may be undefined: left out of the message then. Foxglove rejects a
+/// whole channel whose schema has a type list such as `["number", "null"]`, so optional
+/// numbers are plain numbers that are not required (as in the run files).
+fn opt(unit: &str, doc: &str) -> Value {
+    json!({"type": "number", "description": format!("{doc}; absent where undefined [{unit}]")})
+}
+
 fn schema(title: &str, description: &str, props: &[(&str, Value)]) -> Vec<u8> {
     let mut map = serde_json::Map::new();
     for (k, v) in props {
         map.insert((*k).to_string(), v.clone());
     }
-    let required: Vec<&str> = props.iter().map(|p| p.0).collect();
+    let optional = |v: &Value| v["description"].as_str().is_some_and(|d| d.contains("; absent where undefined"));
+    let required: Vec<&str> = props.iter().filter(|p| !optional(&p.1)).map(|p| p.0).collect();
     serde_json::to_vec(&json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": title, "description": description, "type": "object",
@@ -55,6 +63,14 @@ fn num(x: f64) -> Value {
     } else {
         Value::Null
     }
+}
+
+/// The message bytes of `v` with undefined (null) fields left out.
+fn message(mut v: Value) -> Vec<u8> {
+    if let Value::Object(m) = &mut v {
+        m.retain(|_, x| !x.is_null());
+    }
+    serde_json::to_vec(&v).expect("JSON")
 }
 
 /// Writes the analysis' recorded runs (see [`crate::Options::record`]) and points as MCAP.
@@ -98,10 +114,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
             ("v_se", prop("number", "m/s", "dl_SE/dt")),
             ("f_m", prop("number", "N", "muscle force")),
             ("f_ae", prop("number", "N", "active element force")),
-            (
-                "kappa_eff",
-                json!({"type": ["number", "null"], "description": "(dl_SE/dt)/(dl_M/dt), null while the muscle is still [-]"}),
-            ),
+            ("kappa_eff", opt("-", "(dl_SE/dt)/(dl_M/dt), while the muscle moves")),
         ],
     );
     let point_schema = schema(
@@ -111,15 +124,12 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
             ("run", run),
             ("mode", mode),
             ("target", target),
-            ("f_m", json!({"type": ["number", "null"], "description": "muscle force at the end of the run [N]"})),
-            ("v_m", json!({"type": ["number", "null"], "description": "dl_M/dt at the end of the run [m/s]"})),
-            ("shortening_velocity", json!({"type": ["number", "null"], "description": "-dl_M/dt, Hill's v [m/s]"})),
+            ("f_m", opt("N", "muscle force at the end of the run")),
+            ("v_m", opt("m/s", "dl_M/dt at the end of the run")),
+            ("shortening_velocity", opt("m/s", "-dl_M/dt, Hill's v")),
             ("settled", json!({"type": "boolean", "description": "whether the steady-state criterion was met [-]"})),
             ("t_settle", prop("number", "s", "time after the release or ramp start at which the run ended")),
-            (
-                "spread",
-                json!({"type": ["number", "null"], "description": "spread of the watched quantity over the last window, relative [-]"}),
-            ),
+            ("spread", opt("-", "spread of the watched quantity over the last window, relative")),
         ],
     );
     let empty = BTreeMap::new();
@@ -145,7 +155,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
                 publish_time: time,
             };
             seq_s = seq_s.wrapping_add(1);
-            w.write_to_known_channel(&header, &serde_json::to_vec(&msg).expect("JSON")).map_err(mcap_err)?;
+            w.write_to_known_channel(&header, &message(msg)).map_err(mcap_err)?;
         }
         let end = traces.last().map_or(p.t + crate::sweep::HOLD, |t| t.t);
         let msg = json!({
@@ -156,7 +166,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
         let header =
             mcap::records::MessageHeader { channel_id: points_ch, sequence: seq_p, log_time: time, publish_time: time };
         seq_p = seq_p.wrapping_add(1);
-        w.write_to_known_channel(&header, &serde_json::to_vec(&msg).expect("JSON")).map_err(mcap_err)?;
+        w.write_to_known_channel(&header, &message(msg)).map_err(mcap_err)?;
         // Next run starts one output interval after this one ended.
         offset += end + 1.0 / a.setup.base.output.rate.max(1.0);
     }
