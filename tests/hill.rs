@@ -48,7 +48,8 @@ fn hill_json_and_outputs() {
     let bytes = std::fs::read(out.join("hill.mcap")).unwrap();
     let (mut n_samples, mut last_time) = (0, 0);
     let mut hill_points = Vec::new();
-    // Schemas Foxglove can read (one plain type per property), and every message valid.
+    // Schemas Foxglove can read (one plain type per property), and every message valid
+    // (so no null: undefined values are left out).
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     let mut validators = std::collections::BTreeMap::new();
     for c in summary.channels.values() {
@@ -58,13 +59,11 @@ fn hill_json_and_outputs() {
         }
         validators.insert(c.topic.clone(), jsonschema::validator_for(&schema).unwrap());
     }
-    let mut absent_kappa = 0;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         let errors: Vec<String> = validators[&m.channel.topic].iter_errors(&v).map(|e| e.to_string()).collect();
         assert!(errors.is_empty(), "{}: {errors:?} in {v}", m.channel.topic);
-        absent_kappa += usize::from(m.channel.topic == "/hill/samples" && v.get("kappa_eff").is_none());
         match m.channel.topic.as_str() {
             "/hill/samples" => {
                 assert!(m.log_time >= last_time, "log time increases across runs");
@@ -76,7 +75,6 @@ fn hill_json_and_outputs() {
         }
     }
     assert!(n_samples > 12 * 100, "{n_samples} samples");
-    assert!(absent_kappa > 0, "kappa_eff is left out while the muscle is still (the isometric hold)");
     assert_eq!(hill_points.len(), 12);
     for (k, (p, q)) in hill_points.iter().zip(points).enumerate() {
         assert_eq!(p["run"], k);

@@ -22,8 +22,9 @@
 //!   speed (`l_AE = l_AE,0 + 1.2 · |v| · t_cap`). This is a numerical device that keeps
 //!   `l_AE > 0`; it does not change any force.
 //!
-//! Each run holds the isometric equilibrium for [`HOLD`] seconds, then either clamps the
-//! force (`isotonic` protocol, load `F`) or starts a ramp (`isovelocity`, `dl_M/dt = v`).
+//! Each run starts in the isometric equilibrium and at once (see [`HOLD`]) either clamps
+//! the force (`isotonic` protocol, load `F`) or starts a ramp (`isovelocity`,
+//! `dl_M/dt = v`).
 //!
 //! * **method**: `auto` runs as `bdf`. A run that settles ends in the stiff regime by
 //!   construction (what is left is the fast SE-damper mode, time constant
@@ -63,8 +64,10 @@ use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-/// Isometric hold before the release or ramp start, in s.
-pub const HOLD: f64 = 1e-3;
+/// Isometric hold before the release or ramp start, in s: none. Each run starts in the
+/// isometric equilibrium, which is steady, so a hold would change nothing but cost an
+/// integration phase; the release or ramp start is an event at `t = 0`.
+pub const HOLD: f64 = 0.0;
 
 /// Samples per settle window that the steady-state criterion reads.
 pub const SAMPLES_PER_WINDOW: f64 = 10.0;
@@ -243,7 +246,9 @@ impl Setup {
                 s.l_ae
             )));
         }
-        if f_l != 1.0 || f_l_slope != 0.0 {
+        // Frozen unless the law is the plateau itself: a law that happens to be flat at
+        // 1 at the operating point (a bell at its optimum) still changes along the run.
+        if !matches!(law, ForceLengthLaw::Plateau) {
             notes.push(format!(
                 "force-length law frozen at f_L(l_AE,0 = {:.6} m) = {f_l:.6} (slope {f_l_slope:.6} 1/m)",
                 s.l_ae
@@ -312,6 +317,9 @@ impl Setup {
             Mode::Isotonic => Protocol::Isotonic { length, release: HOLD, force: job.target },
             Mode::Isovelocity => Protocol::Isovelocity { length, start: HOLD, velocity: job.target, stop: None },
         };
+        // The equilibrium SE length does not depend on the AE length on the frozen law:
+        // start from the operating point's instead of solving for it again in every run.
+        s.initial = Initial { l_se: Some(self.l_se0) };
         s.name = format!("{}-{}-{}", self.original.name, job.mode.name(), job.target);
         s.duration = HOLD + settle.max_duration;
         s.output.rate = settle.rate() * self.samples_per_settle_sample(settle, record) as f64;
