@@ -351,7 +351,7 @@ mod tests {
             let mut files = Vec::new();
             for backlog in [None, Some(1), Some(usize::MAX)] {
                 let (report, r) = write(&p, Cursor::new(Vec::new()), &opts, backlog);
-                report.outcome.unwrap();
+                assert!(report.outcome.is_ok());
                 let (out, payload) = r.unwrap();
                 files.push((out.into_inner(), payload));
             }
@@ -371,6 +371,40 @@ mod tests {
                 assert!(s.iter().enumerate().all(|(i, &q)| q as usize == i), "{compression}: channel {id} sequence");
             }
         }
+    }
+
+    /// A disk slower than the run: every write sleeps.
+    struct Slow(Vec<u8>);
+
+    impl Write for Slow {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            std::thread::sleep(std::time::Duration::from_micros(300));
+            self.0.extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_slow_disk_holds_the_run_back_instead_of_piling_up_chunks() {
+        let p = problem();
+        let opts = McapOptions { compression: Compression::Lz4, chunk_size: 16 << 10 };
+        let mut sink = McapSink::new(Slow(Vec::new()), &p, None, &opts).unwrap();
+        let report = integrate::run(&p, &mut sink, &Control::default());
+        assert!(report.outcome.is_ok());
+        let peak = sink.pipe.as_ref().unwrap().peak();
+        let info = RunInfo {
+            report: &report,
+            expected_samples: p.scenario.sample_count(),
+            version: "test",
+            wall_time_s: None,
+        };
+        let slow = sink.finish(&info).unwrap().0;
+        assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
+        let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
+        assert!(slow == fast.unwrap().0.into_inner(), "a slow disk changed the file");
     }
 
     /// Accepts `limit` bytes, then fails every write.

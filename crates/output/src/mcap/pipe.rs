@@ -23,6 +23,10 @@ use std::thread::JoinHandle;
 /// Open batches in the queue at which the simulation thread builds one itself.
 pub(crate) const BACKLOG: usize = 2;
 
+/// Most batches and chunks in the queue: at this many the simulation thread helps or
+/// waits, so memory stays bounded when the disk is slower than the run (a few MiB).
+const MAX_SLOTS: usize = 4;
+
 enum Slot {
     /// Waiting to be built.
     Open(Batch),
@@ -70,6 +74,8 @@ struct State {
     free_batches: Vec<Batch>,
     /// JSON payload bytes of the chunks built so far.
     payload: u64,
+    /// Longest the queue has been.
+    peak: usize,
 }
 
 impl State {
@@ -92,7 +98,9 @@ impl State {
     fn put_built(&mut self, job: Job, result: io::Result<u64>) {
         let i = (job.seq - self.front) as usize;
         self.slots[i] = Slot::Sealed(job.chunk);
-        self.free_batches.push(job.batch);
+        if self.free_batches.len() < MAX_SLOTS {
+            self.free_batches.push(job.batch);
+        }
         match result {
             Ok(p) => self.payload += p,
             Err(e) => {
@@ -165,10 +173,25 @@ impl<W: Write + Send + 'static> Pipe<W> {
     /// Queues a full batch; builds one here if the writer is behind.
     pub fn push(&mut self, batch: Batch) -> io::Result<()> {
         let mut st = self.shared.lock();
-        if let Some(e) = &st.failed {
-            return Err(io::Error::new(e.kind(), e.to_string()));
+        loop {
+            if let Some(e) = &st.failed {
+                return Err(io::Error::new(e.kind(), e.to_string()));
+            }
+            if st.slots.len() < MAX_SLOTS {
+                break;
+            }
+            // Full: build an open batch if there is one, else wait for the writer.
+            match st.take_open(true, self.capacity) {
+                Some(job) => {
+                    drop(st);
+                    self.build_here(job);
+                    st = self.shared.lock();
+                }
+                None => st = self.shared.changed.wait(st).unwrap_or_else(|e| e.into_inner()),
+            }
         }
         st.slots.push_back(Slot::Open(batch));
+        st.peak = st.peak.max(st.slots.len());
         let behind = st.open_count() >= self.backlog;
         let job = if behind { st.take_open(true, self.capacity) } else { None };
         drop(st);
@@ -208,6 +231,16 @@ impl<W: Write + Send + 'static> Pipe<W> {
         let payload = self.shared.lock().payload;
         Ok((f.ok_or_else(|| io::Error::other("MCAP writer thread stopped"))?, payload))
     }
+
+    /// Longest the queue has been so far.
+    #[cfg(test)]
+    pub fn peak(&self) -> usize {
+        self.shared.lock().peak
+    }
+
+    /// The queue bound.
+    #[cfg(test)]
+    pub const MAX_SLOTS: usize = MAX_SLOTS;
 
     fn join(&mut self) -> (Option<FileWriter<W>>, io::Result<()>) {
         match self.worker.take() {
@@ -261,7 +294,11 @@ fn writer<W: Write>(
             if let Err(e) = r {
                 st.failed.get_or_insert(e);
             }
-            st.free.push(c);
+            if st.free.len() < MAX_SLOTS {
+                st.free.push(c);
+            }
+            // The simulation thread may be waiting for room.
+            shared.changed.notify_all();
             continue;
         }
         if let Some(mut job) = st.take_open(false, capacity) {
