@@ -23,7 +23,7 @@ use std::time::Instant;
 pub enum CompressionArg {
     /// No compression (largest files).
     None,
-    /// LZ4: fast, files about 1.6 times the size of zstd's.
+    /// LZ4: fast to read, files about 1.6 times the size of zstd's; not faster to write here.
     Lz4,
     /// Zstandard level 1: the smallest files, about a fifth of uncompressed (default).
     Zstd,

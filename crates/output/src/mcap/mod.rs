@@ -68,7 +68,8 @@ use std::path::Path;
 pub enum Compression {
     /// Uncompressed chunks.
     None,
-    /// LZ4 frames: fastest to write and read.
+    /// LZ4 frames: fast to read; on these messages no faster to write than zstd level 1,
+    /// and larger (see `docs/benchmarks.md`).
     Lz4,
     /// Zstandard at level 1: the default. Measured on JSON muscle samples it writes
     /// smaller files than zstd's own default level 3, and faster; see
