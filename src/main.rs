@@ -91,9 +91,12 @@ fn main() -> ExitCode {
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let flag = cancel.clone();
-        // A second Ctrl-C falls through to the default handler once the flag is set.
+        // The first Ctrl-C asks the run to stop and finish its files; a second one ends
+        // the process at once, removing the temporary files it leaves unfinished (the
+        // targets are never touched: they appear only when complete).
         let _ = ctrlc::set_handler(move || {
             if flag.swap(true, Ordering::SeqCst) {
+                sedof_output::atomic::remove_unfinished();
                 std::process::exit(code::INTERRUPTED);
             }
         });

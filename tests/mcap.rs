@@ -556,3 +556,45 @@ fn inspect_reports_channels_counts_times_metadata_and_attachments() {
         assert!(stderr(&o).contains(says), "{}: {}", file.display(), stderr(&o));
     }
 }
+
+#[test]
+fn a_second_ctrl_c_ends_at_once_and_leaves_no_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = scenario("isometric-tetanus.json");
+    let out = dir.path().join("long.mcap");
+    let csv = dir.path().join("long.csv");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sedof"))
+        .current_dir(dir.path())
+        .args(["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--csv", csv.to_str().unwrap()])
+        .args(["--set", "duration=1000"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let temps = || {
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().contains(".tmp-")))
+            .count()
+    };
+    while temps() < 2 {
+        assert!(started.elapsed().as_secs() < 60, "the run created no files in 60 s");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it was interrupted");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    // The second interrupt must reach the process while the first is still finishing the
+    // files (two at once would merge into one): stop the process right after the first,
+    // send the second while it is stopped, then let it go on.
+    let pid = child.id();
+    let script = format!("kill -INT {pid}; kill -STOP {pid}; sleep 0.1; kill -INT {pid}; sleep 0.1; kill -CONT {pid}");
+    let kill = std::process::Command::new("sh").args(["-c", &script]).status();
+    assert!(kill.unwrap().success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert_eq!(temps(), 0, "no temporary file left behind");
+    // Whatever is at the targets is complete: the first interrupt may have finished it.
+    if out.exists() {
+        assert_eq!(read(&out).metadata["run"]["status"], "interrupted");
+    }
+}
