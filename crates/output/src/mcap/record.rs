@@ -92,6 +92,15 @@ pub(crate) fn string_map(out: &mut Vec<u8>, m: &BTreeMap<String, String>) {
     close_len32(out, at);
 }
 
+/// A `Map<uint16, uint64>` (channel id to offset or count), in key order.
+fn id_map(out: &mut Vec<u8>, m: &BTreeMap<u16, u64>) {
+    u32_(out, (m.len() * 10) as u32);
+    for (&id, &v) in m {
+        u16_(out, id);
+        u64_(out, v);
+    }
+}
+
 /// Header record.
 pub(crate) fn header(out: &mut Vec<u8>, profile: &str, library: &str) {
     let at = begin(out, HEADER);
@@ -212,11 +221,7 @@ pub(crate) fn chunk_index(out: &mut Vec<u8>, c: &ChunkIndex) {
     u64_(out, c.end);
     u64_(out, c.chunk_start_offset);
     u64_(out, c.chunk_length);
-    u32_(out, (c.message_index_offsets.len() * 10) as u32);
-    for (&id, &off) in &c.message_index_offsets {
-        u16_(out, id);
-        u64_(out, off);
-    }
+    id_map(out, &c.message_index_offsets);
     u64_(out, c.message_index_length);
     string(out, c.compression);
     u64_(out, c.compressed_size);
@@ -279,11 +284,7 @@ pub(crate) fn statistics(out: &mut Vec<u8>, s: &Statistics) {
     u32_(out, s.chunk_count);
     u64_(out, s.message_start_time);
     u64_(out, s.message_end_time);
-    u32_(out, (s.channel_message_counts.len() * 10) as u32);
-    for (&id, &n) in &s.channel_message_counts {
-        u16_(out, id);
-        u64_(out, n);
-    }
+    id_map(out, &s.channel_message_counts);
     end(out, at);
 }
 
