@@ -238,7 +238,8 @@ impl<W: Write + Send + 'static> McapSink<W> {
         if let Some(sf) = scenario {
             f.attachment(sf.name, "application/json", sf.bytes)?;
         }
-        let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 30) as usize;
+        // Up to 4 chunks wait between the threads: keep one chunk at most 64 MiB.
+        let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 26) as usize;
         // Room for a chunk's records: the target size and the sample that crosses it.
         let pipe = Pipe::start(f, ids, opts.compression, chunk_size + (64 << 10))?;
         Ok(Self { batch: pipe.fresh([0; SLOTS]), pipe: Some(pipe), chunk_size, messages: 0 })
@@ -406,6 +407,36 @@ mod tests {
         assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
         let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
         assert!(slow == fast.unwrap().0.into_inner(), "a slow disk changed the file");
+    }
+
+    /// Panics once `limit` bytes are written.
+    struct Panics(usize);
+
+    impl Write for Panics {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            self.0 = self.0.saturating_sub(b.len());
+            assert!(self.0 > 0, "test writer panics");
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_panicking_writer_ends_the_run_with_an_error_instead_of_hanging() {
+        let p = problem();
+        for backlog in [None, Some(1), Some(usize::MAX)] {
+            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10 };
+            let (tx, rx) = std::sync::mpsc::channel();
+            let p = p.clone();
+            std::thread::spawn(move || {
+                let (report, r) = write(&p, Panics(100 << 10), &opts, backlog);
+                let _ = tx.send((report.outcome.is_err(), r.is_err()));
+            });
+            let got = rx.recv_timeout(std::time::Duration::from_secs(30)).expect("the run hung");
+            assert!(got.0 || got.1, "{backlog:?}: the panic was not reported: {got:?}");
+        }
     }
 
     /// Accepts `limit` bytes, then fails every write.

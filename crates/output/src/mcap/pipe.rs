@@ -278,10 +278,23 @@ fn writer<W: Write>(
     mut builder: Builder,
     capacity: usize,
 ) -> (FileWriter<W>, io::Result<()>) {
+    // If this thread panics (a `Write` that panics, say), the guard marks the pipe as
+    // failed on the way out, so a simulation thread waiting for room wakes up and stops.
+    let _guard = PanicGuard(shared);
     let mut st = shared.lock();
     loop {
         if st.abandon {
             return (file, Ok(()));
+        }
+        // After an error nothing more is written: drop what is queued instead of building it.
+        if st.failed.is_some() && matches!(st.slots.front(), Some(Slot::Open(_))) {
+            let Some(Slot::Open(batch)) = st.slots.pop_front() else { unreachable!() };
+            st.front += 1;
+            if st.free_batches.len() < MAX_SLOTS {
+                st.free_batches.push(batch);
+            }
+            shared.changed.notify_all();
+            continue;
         }
         if matches!(st.slots.front(), Some(Slot::Sealed(_))) {
             let Some(Slot::Sealed(mut c)) = st.slots.pop_front() else { unreachable!() };
@@ -301,7 +314,7 @@ fn writer<W: Write>(
             shared.changed.notify_all();
             continue;
         }
-        if let Some(mut job) = st.take_open(false, capacity) {
+        if let Some(mut job) = st.failed.is_none().then(|| st.take_open(false, capacity)).flatten() {
             drop(st);
             let r = builder.build(&job.batch, &mut job.chunk);
             st = shared.lock();
@@ -316,5 +329,20 @@ fn writer<W: Write>(
             return (file, r);
         }
         st = shared.changed.wait(st).unwrap_or_else(|e| e.into_inner());
+    }
+}
+
+/// Marks the pipe failed if the writer thread unwinds.
+struct PanicGuard<'a>(&'a Shared);
+
+impl Drop for PanicGuard<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            let mut st = self.0.lock();
+            st.failed.get_or_insert_with(|| io::Error::other("MCAP writer thread panicked"));
+            st.abandon = true;
+            drop(st);
+            self.0.changed.notify_all();
+        }
     }
 }
