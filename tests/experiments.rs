@@ -185,20 +185,18 @@ fn fit_recovers_known_parameters_from_noisy_synthetic_data() {
     // Start from the median piglet muscle (30 N, 1000 N·s/m).
     let start = SYNTHETIC.replace("F_AE_MAX", "30.0").replace("D_PDE_MAX", "1000.0");
     std::fs::write(tmp.path().join("start.json"), &start).unwrap();
-    let o = sedof(
-        tmp.path(),
-        &[
-            "fit",
-            "start.json",
-            "31_concentric_synthetic1000.dat",
-            "--param",
-            "muscle.f_ae_max",
-            "--param",
-            "muscle.d_pde_max",
-            "--json",
-            "-q",
-        ],
-    );
+    let fit = [
+        "fit",
+        "start.json",
+        "31_concentric_synthetic1000.dat",
+        "--param",
+        "muscle.f_ae_max",
+        "--param",
+        "muscle.d_pde_max",
+        "--json",
+        "-q",
+    ];
+    let o = sedof(tmp.path(), &fit);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let r = json(&o);
     eprintln!("synthetic fit: {}", serde_json::to_string(&r["params"]).unwrap());
@@ -213,22 +211,7 @@ fn fit_recovers_known_parameters_from_noisy_synthetic_data() {
     }
     // Deterministic: one worker thread gives the very same result as the default pool
     // (every simulation lands in its own slot, whatever the scheduling).
-    let one = sedof(
-        tmp.path(),
-        &[
-            "fit",
-            "start.json",
-            "31_concentric_synthetic1000.dat",
-            "--param",
-            "muscle.f_ae_max",
-            "--param",
-            "muscle.d_pde_max",
-            "--json",
-            "-q",
-            "--threads",
-            "1",
-        ],
-    );
+    let one = sedof(tmp.path(), &[&fit[..], &["--threads", "1"]].concat());
     assert_eq!(json(&one), r, "the fit depends on the thread count");
     // The residual RMS ends at the noise level.
     let after = r["rms_after"].as_f64().unwrap();

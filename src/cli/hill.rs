@@ -42,7 +42,7 @@ pub struct HillArgs {
     /// under gearing, no comparison under the equilibrium closure).
     #[arg(long, value_name = "K")]
     pub paper_kappa: Option<f64>,
-    /// Steady-state window in s: the watched quantity must stay within rtol over it.
+    /// Steady-state window in s (>= 1e-6): the watched quantity must stay within rtol over it, read at 10 samples per window; `solver.method = auto` runs as bdf in sweeps.
     #[arg(long, default_value_t = Settle::default().window, value_name = "S")]
     pub settle_window: f64,
     /// Steady-state relative tolerance.

@@ -27,24 +27,26 @@ fn mcap_err(e: mcap::McapError) -> io::Error {
     }
 }
 
-fn prop(kind: &str, unit: &str, doc: &str) -> Value {
-    json!({"type": kind, "description": format!("{doc} [{unit}]")})
+/// A property's schema and whether every message has it.
+type Prop = (Value, bool);
+
+fn prop(kind: &str, unit: &str, doc: &str) -> Prop {
+    (json!({"type": kind, "description": format!("{doc} [{unit}]")}), true)
 }
 
 /// A number that may be undefined: left out of the message then. Foxglove rejects a
 /// whole channel whose schema has a type list such as `["number", "null"]`, so optional
 /// numbers are plain numbers that are not required (as in the run files).
-fn opt(unit: &str, doc: &str) -> Value {
-    json!({"type": "number", "description": format!("{doc}; absent where undefined [{unit}]")})
+fn opt(unit: &str, doc: &str) -> Prop {
+    (json!({"type": "number", "description": format!("{doc}; absent where undefined [{unit}]")}), false)
 }
 
-fn schema(title: &str, description: &str, props: &[(&str, Value)]) -> Vec<u8> {
+fn schema(title: &str, description: &str, props: &[(&str, Prop)]) -> Vec<u8> {
     let mut map = serde_json::Map::new();
-    for (k, v) in props {
+    for (k, (v, _)) in props {
         map.insert((*k).to_string(), v.clone());
     }
-    let optional = |v: &Value| v["description"].as_str().is_some_and(|d| d.contains("; absent where undefined"));
-    let required: Vec<&str> = props.iter().filter(|p| !optional(&p.1)).map(|p| p.0).collect();
+    let required: Vec<&str> = props.iter().filter(|p| p.1 .1).map(|p| p.0).collect();
     serde_json::to_vec(&json!({
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": title, "description": description, "type": "object",
@@ -96,8 +98,11 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
         meta.insert("fit_rms".to_string(), f.rms.to_string());
     }
     w.write_metadata(&mcap::records::Metadata { name: "hill".into(), metadata: meta }).map_err(mcap_err)?;
-    let mode = json!({"type": "string", "enum": ["isotonic", "isovelocity"], "description": "force clamp or isovelocity ramp [-]"});
-    let run = json!({"type": "integer", "minimum": 0, "description": "run index in job order [-]"});
+    let mode = (
+        json!({"type": "string", "enum": ["isotonic", "isovelocity"], "description": "force clamp or isovelocity ramp [-]"}),
+        true,
+    );
+    let run = (json!({"type": "integer", "minimum": 0, "description": "run index in job order [-]"}), true);
     let target = prop("number", "N or m/s", "clamp force (isotonic) or ramp velocity dl_M/dt (isovelocity)");
     let sample_schema = schema(
         "sedof.HillSample",
@@ -127,7 +132,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
             ("f_m", opt("N", "muscle force at the end of the run")),
             ("v_m", opt("m/s", "dl_M/dt at the end of the run")),
             ("shortening_velocity", opt("m/s", "-dl_M/dt, Hill's v")),
-            ("settled", json!({"type": "boolean", "description": "whether the steady-state criterion was met [-]"})),
+            ("settled", prop("boolean", "-", "whether the steady-state criterion was met")),
             ("t_settle", prop("number", "s", "time after the release or ramp start at which the run ended")),
             ("spread", opt("-", "spread of the watched quantity over the last window, relative")),
         ],

@@ -35,40 +35,37 @@ pub(crate) struct Batch {
     pub items: Vec<Item>,
     /// Sequence number of the first message of each channel slot in this batch.
     pub seq0: [u32; SLOTS],
-    /// Estimated encoded size so far.
-    pub estimate: usize,
+    /// Messages so far, per channel slot.
+    counts: [u32; SLOTS],
 }
 
 impl Batch {
     /// Adds an item; returns whether the batch has reached `chunk_size` (estimated).
     pub fn push(&mut self, item: Item, chunk_size: usize) -> bool {
-        self.estimate += match item {
-            Item::Sample(_) => SAMPLE_BYTES,
-            Item::Step(_) => STEP_BYTES,
-            Item::Event(_) => EVENT_BYTES,
-        };
+        match item {
+            Item::Sample(_) => self.counts[..4].iter_mut().for_each(|c| *c += 1),
+            Item::Step(_) => self.counts[4] += 1,
+            Item::Event(_) => self.counts[5] += 1,
+        }
         self.items.push(item);
-        self.estimate >= chunk_size
+        let [samples, .., steps, events] = self.counts.map(|n| n as usize);
+        samples * SAMPLE_BYTES + steps * STEP_BYTES + events * EVENT_BYTES >= chunk_size
     }
 
-    /// Messages the batch makes, per channel slot.
-    pub fn counts(&self) -> [u32; SLOTS] {
-        let mut n = [0u32; SLOTS];
-        for it in &self.items {
-            match it {
-                Item::Sample(_) => n[..4].iter_mut().for_each(|c| *c += 1),
-                Item::Step(_) => n[4] += 1,
-                Item::Event(_) => n[5] += 1,
-            }
+    /// Sequence numbers of the batch after this one.
+    pub fn next_seq0(&self) -> [u32; SLOTS] {
+        let mut s = self.seq0;
+        for (s, n) in s.iter_mut().zip(self.counts) {
+            *s = s.wrapping_add(n);
         }
-        n
+        s
     }
 
     /// Empties the batch for reuse; the next one starts at sequence numbers `seq0`.
     pub fn reset(&mut self, seq0: [u32; SLOTS]) {
         self.items.clear();
         self.seq0 = seq0;
-        self.estimate = 0;
+        self.counts = [0; SLOTS];
     }
 
     /// Encodes every item into `chunk` (cleared first), channel ids from `ids`. Returns

@@ -1,5 +1,5 @@
-//! One chunk of messages: built uncompressed by the simulation thread, then sealed
-//! (CRC and compression of the whole chunk in one call) by whichever thread has time.
+//! One chunk of messages: its records built uncompressed from a batch, then sealed (CRC
+//! and compression of the whole chunk in one call), both by whichever thread has time.
 //!
 //! Sealing a chunk is a pure function of its bytes (fixed level, one-shot compression of
 //! the whole buffer), so the file does not depend on which thread sealed which chunk.

@@ -272,11 +272,7 @@ impl<W: Write + Send + 'static> McapSink<W> {
             return Ok(());
         }
         let Some(pipe) = &mut self.pipe else { return Err(io::Error::other("MCAP writer already finished")) };
-        let mut seq0 = self.batch.seq0;
-        for (s, n) in seq0.iter_mut().zip(self.batch.counts()) {
-            *s = s.wrapping_add(n);
-        }
-        let next = pipe.fresh(seq0);
+        let next = pipe.fresh(self.batch.next_seq0());
         pipe.push(std::mem::replace(&mut self.batch, next))
     }
 
