@@ -160,9 +160,51 @@ fn validate_passes_every_check() {
     assert_eq!(j["passed"], true);
     let groups: std::collections::BTreeSet<_> =
         j["checks"].as_array().unwrap().iter().map(|c| c["group"].as_str().unwrap().to_string()).collect();
-    for g in ["paper", "steady", "bidirectional", "energy", "integrators"] {
+    for g in ["paper", "steady", "bidirectional", "eq11", "energy", "integrators"] {
         assert!(groups.contains(g), "group {g} missing");
     }
+    // Issue 15: no A, B or F_M,0 row of `steady` or `bidirectional` is looser than rel 2e-5,
+    // every tolerance is text such as `rel 2e-5`, and every row says what it tests.
+    for c in j["checks"].as_array().unwrap() {
+        let tol = c["tolerance"].as_str().unwrap();
+        let (kind, value) = tol.split_once(' ').unwrap();
+        assert!(["rel", "abs", "<="].contains(&kind), "{tol}");
+        let value: f64 = value.parse().unwrap();
+        assert!(!c["tests"].as_str().unwrap().is_empty(), "{c}");
+        let name = c["check"].as_str().unwrap();
+        let group = c["group"].as_str().unwrap();
+        if (group == "steady" || group == "bidirectional") && !name.contains("settled") {
+            assert_eq!(kind, "rel", "{name}");
+            assert!(value <= 2e-5, "{name}: {tol}");
+        }
+    }
+    assert_eq!(j["total"].as_u64().unwrap() as usize, j["checks"].as_array().unwrap().len());
+    assert_eq!(j["failed"], 0);
+}
+
+/// The negative control (issue 15): with any model term perturbed by 1 % in the simulated
+/// muscles the suite fails with exit 1. Guards against checks that cannot fail.
+#[test]
+fn validate_fails_with_every_injected_fault() {
+    let o = sedof(&root(), &["validate", "--inject-fault=list"]);
+    assert_eq!(o.status.code(), Some(0));
+    let terms: Vec<String> =
+        stdout(&o).lines().filter_map(|l| l.split_whitespace().next()).map(str::to_string).collect();
+    assert!(terms.len() >= 5 && terms.contains(&"pde-slope".to_string()), "{terms:?}");
+    for t in &terms {
+        let o = sedof(&root(), &["validate", "--json", &format!("--inject-fault={t}")]);
+        assert_eq!(o.status.code(), Some(1), "--inject-fault={t} must fail the suite");
+        let j = json(&o);
+        assert_eq!(j["fault"], t.as_str());
+        assert!(j["failed"].as_u64().unwrap() > 0 && j["passed"] == false, "{t}");
+    }
+    // No value: the damping slope of Eq. 4.
+    let o = sedof(&root(), &["validate", "--json", "--inject-fault"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(json(&o)["fault"], "pde-slope");
+    let o = sedof(&root(), &["validate", "--inject-fault=nonsense"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--inject-fault = nonsense: unknown term"), "{}", stderr(&o));
 }
 
 #[test]

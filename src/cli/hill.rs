@@ -152,7 +152,7 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
 
 fn unit_of(mode: sweep::Mode) -> &'static str {
     match mode {
-        sweep::Mode::Isotonic => "N",
+        sweep::Mode::Isotonic | sweep::Mode::Inertial => "N",
         sweep::Mode::Isovelocity => "m/s",
     }
 }
@@ -309,7 +309,9 @@ pub fn chart(a: &Analysis, title: &str) -> Chart {
     let v_top = a.points.iter().filter(|p| p.settled).map(|p| -p.v_m).fold(0.0, f64::max);
     c.y_range = Some((0.0, 1.1 * v_top.max(1e-9)));
     c.x_range = Some((0.0, 1.05 * f0));
-    for (mode, color) in [(sweep::Mode::Isotonic, "#1f77b4"), (sweep::Mode::Isovelocity, "#d62728")] {
+    for (mode, color) in
+        [(sweep::Mode::Isotonic, "#1f77b4"), (sweep::Mode::Isovelocity, "#d62728"), (sweep::Mode::Inertial, "#9467bd")]
+    {
         let pts: Vec<(f64, f64)> =
             a.points.iter().filter(|p| p.settled && p.job.mode == mode).map(|p| (p.f_m, -p.v_m)).collect();
         if !pts.is_empty() {

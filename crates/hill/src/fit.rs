@@ -69,7 +69,7 @@ impl Residuals for Hyperbola<'_> {
         let (a, b, f0) = (p[0], p[1], p[2]);
         for (ri, &(mode, f, v)) in r.iter_mut().zip(self.points) {
             *ri = match mode {
-                Mode::Isotonic => (-b * (f0 - f) / (f + a) - v) / self.v_scale,
+                Mode::Isotonic | Mode::Inertial => (-b * (f0 - f) / (f + a) - v) / self.v_scale,
                 Mode::Isovelocity => ((b * f0 + a * v) / (b - v) - f) / self.f_scale,
             };
         }
@@ -78,7 +78,7 @@ impl Residuals for Hyperbola<'_> {
         let (a, b, f0) = (p[0], p[1], p[2]);
         for (row, &(mode, f, v)) in j.chunks_exact_mut(3).zip(self.points) {
             match mode {
-                Mode::Isotonic => {
+                Mode::Isotonic | Mode::Inertial => {
                     let s = self.v_scale;
                     row[0] = b * (f0 - f) / ((f + a) * (f + a)) / s;
                     row[1] = -(f0 - f) / (f + a) / s;
@@ -129,7 +129,12 @@ pub fn fit(points: &[SteadyPoint], scale: (&HillParams, f64)) -> Result<HillFit,
         .max_iterations(500)?;
     let r = lm::minimize(&model, &p0, &opts)?;
     let rms_of = |mode: Mode, scale: f64| {
-        let v: Vec<f64> = data.iter().zip(&r.residuals).filter(|(d, _)| d.0 == mode).map(|(_, x)| x * scale).collect();
+        let v: Vec<f64> = data
+            .iter()
+            .zip(&r.residuals)
+            .filter(|(d, _)| d.0.measures_velocity() == mode.measures_velocity())
+            .map(|(_, x)| x * scale)
+            .collect();
         (!v.is_empty()).then(|| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt())
     };
     Ok(HillFit {

@@ -56,7 +56,7 @@
 
 use sedof_core::analytic::HillParams;
 use sedof_core::integrate::{self, Control, RunError, Sink};
-use sedof_core::laws::{ForceLength, ForceLengthLaw};
+use sedof_core::laws::{ForceLength, ForceLengthLaw, SerialElastic};
 use sedof_core::model::activation::{Drive, Signal};
 use sedof_core::problem::{Problem, Sample};
 use sedof_core::scenario::{Initial, Method, Protocol, Scenario};
@@ -82,6 +82,11 @@ pub enum Mode {
     Isotonic,
     /// Isovelocity ramp: the velocity is imposed, the force is measured.
     Isovelocity,
+    /// Quick release against a hanging mass `m` under gravity `g` with `m · g` the load:
+    /// the steady velocity is reached dynamically (the mass, the SE and the PDE ring
+    /// down), where a force clamp makes it algebraic under Eq. (C.1). Not part of
+    /// [`Setup::jobs`]; see [`Setup::inertial_jobs`] and [`Setup::load_mass`].
+    Inertial,
 }
 
 impl Mode {
@@ -90,7 +95,13 @@ impl Mode {
         match self {
             Mode::Isotonic => "isotonic",
             Mode::Isovelocity => "isovelocity",
+            Mode::Inertial => "inertial",
         }
+    }
+
+    /// Whether the load is imposed and the velocity measured (clamp or mass).
+    pub fn measures_velocity(self) -> bool {
+        matches!(self, Mode::Isotonic | Mode::Inertial)
     }
 }
 
@@ -293,6 +304,23 @@ impl Setup {
         jobs
     }
 
+    /// Mass releases at the loads of [`Setup::jobs`], `F_i = F_M,0 · (i + ½) / n`.
+    pub fn inertial_jobs(&self, n: usize) -> Vec<Job> {
+        (0..n).map(|i| Job { mode: Mode::Inertial, target: self.f_m0 * (i as f64 + 0.5) / n as f64 }).collect()
+    }
+
+    /// The mass in kg of an inertial run with load `f` in N: `m = d_PDE(F)² / k_SE(F)`.
+    /// Under Eq. (C.1) the load's deviation `s = F_SE - m·g` obeys
+    /// `s'' + (k_SE / d_PDE) s' + (k_SE / m) s = 0`, which this mass damps with ratio 1/2
+    /// (decay rate `k_SE / (2 d_PDE)`, the fastest any mass reaches); under gearing the
+    /// velocity relaxes at about `d_PDE / m = k_SE / d_PDE`.
+    pub fn load_mass(&self, f: f64) -> f64 {
+        let se = &self.base.muscle.serial;
+        let k = se.stiffness(se.length_at(f)).max(1e-9);
+        let d = self.base.muscle.pde.coefficient(f);
+        d * d / k
+    }
+
     /// How many output samples a run takes per sample the criterion reads: 1, or when
     /// recording the smallest whole multiple of [`Settle::rate`] that reaches the
     /// scenario's output rate.
@@ -309,13 +337,17 @@ impl Setup {
     pub fn scenario(&self, job: &Job, settle: &Settle, record: bool) -> Scenario {
         let mut s = self.base.clone();
         let expected_speed = match job.mode {
-            Mode::Isotonic => self.predicted.velocity(job.target, self.f_m0).abs(),
+            Mode::Isotonic | Mode::Inertial => self.predicted.velocity(job.target, self.f_m0).abs(),
             Mode::Isovelocity => job.target.abs(),
         };
         let length = self.l_se0 + self.l_ae0 + 1.2 * expected_speed * settle.max_duration;
         s.protocol = match job.mode {
             Mode::Isotonic => Protocol::Isotonic { length, release: HOLD, force: job.target },
             Mode::Isovelocity => Protocol::Isovelocity { length, start: HOLD, velocity: job.target, stop: None },
+            Mode::Inertial => {
+                let mass = self.load_mass(job.target);
+                Protocol::Inertial { length, release: HOLD, mass, gravity: job.target / mass }
+            }
         };
         // The equilibrium SE length does not depend on the AE length on the frozen law:
         // start from the operating point's instead of solving for it again in every run.
@@ -399,10 +431,7 @@ impl Sink for SettleSink {
         if t < self.start {
             return Ok(());
         }
-        let x = match self.mode {
-            Mode::Isotonic => s.s.v_m,
-            Mode::Isovelocity => s.s.f_m,
-        };
+        let x = if self.mode.measures_velocity() { s.s.v_m } else { s.s.f_m };
         // Sliding-window minimum and maximum over [t - window, t] (a sliver of slack for
         // rounding of the grid) with monotone queues: O(1) per sample on average, where a
         // scan of the window would cost its length per sample.
@@ -473,10 +502,7 @@ pub fn run_job_with(
         }
     };
     let flag = Arc::new(AtomicBool::new(false));
-    let floor = match job.mode {
-        Mode::Isotonic => 1e-3 * setup.v_max(),
-        Mode::Isovelocity => 1e-3 * setup.f_m0,
-    };
+    let floor = if job.mode.measures_velocity() { 1e-3 * setup.v_max() } else { 1e-3 * setup.f_m0 };
     let mut sink = SettleSink {
         start: HOLD,
         settle: *settle,
