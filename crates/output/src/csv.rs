@@ -10,7 +10,7 @@ use std::io::{self, Write};
 use std::path::Path;
 
 /// Column names, in order, with their units.
-pub const COLUMNS: [(&str, &str); 36] = [
+pub const COLUMNS: [(&str, &str); 38] = [
     ("t", "s"),
     ("q", "1"),
     ("u", "1"),
@@ -47,10 +47,12 @@ pub const COLUMNS: [(&str, &str); 36] = [
     ("enthalpy_rate", "W"),
     ("efficiency", "1"),
     ("se_share", "1"),
+    ("ae_rate", "W"),
+    ("ae_efficiency", "1"),
 ];
 
 /// The numbers of one row, in [`COLUMNS`] order (`None` = empty cell).
-pub fn row(s: &Sample) -> [Option<f64>; 36] {
+pub fn row(s: &Sample) -> [Option<f64>; 38] {
     let m = &s.s;
     [
         Some(m.t),
@@ -89,6 +91,8 @@ pub fn row(s: &Sample) -> [Option<f64>; 36] {
         Some(s.enthalpy_rate),
         s.efficiency,
         s.se_share,
+        Some(s.ae_rate),
+        s.ae_efficiency,
     ]
 }
 

@@ -77,6 +77,18 @@ pub struct Sample {
     pub efficiency: Option<f64>,
     /// `P_SE / P_M` (Section 3.3) where `|P_M|` is not negligible.
     pub se_share: Option<f64>,
+    /// AE-side energy rate `H_AE = -F_AE · dl_AE/dt + h_0` in W: the mechanical power the
+    /// active element supplies (of which the PDE turns `h` into heat) plus the
+    /// maintenance heat. `H_AE = H + P_SE` (`H` of Eq. 20 with `P_SDE` in `h`; `P_SE` is
+    /// `dE_SE/dt` for an elastic SE): it leaves out what the SE stores or returns, so
+    /// during a transient the SE's recoil does not count as the muscle's turnover. At an
+    /// equilibrium-closure steady state (`dl_SE/dt = 0`) it equals `H`; under gearing it
+    /// is `H + F_M · dl_SE/dt` (the geared SE's work, which Eq. 20 counts as enthalpy).
+    pub ae_rate: f64,
+    /// AE-side efficiency `-F_M · dl_AE/dt / H_AE`: the work the contractile side (AE and
+    /// PDE) delivers into the SE per energy it turns over, where that work is positive;
+    /// `None` otherwise. Equals Eq. (21) at an equilibrium-closure steady state.
+    pub ae_efficiency: Option<f64>,
 }
 
 impl Problem {
@@ -110,6 +122,10 @@ impl Problem {
             Some(_) => s.f_m * s.v_se,
             None => s.f_se * s.v_se,
         };
+        let p_ae = s.f_ae * s.v_ae;
+        let ae_rate = -p_ae + h0;
+        let ae_work = -s.f_m * s.v_ae;
+        let ae_efficiency = (ae_work > 0.0 && ae_rate > 0.0).then(|| ae_work / ae_rate);
         let significant = 1e-12 * self.muscle.f_ae_max * self.v_max.max(1e-12);
         Sample {
             kappa_eff: (s.v_m.abs() > KAPPA_EFF_MIN_SPEED).then(|| s.v_se / s.v_m),
@@ -120,7 +136,7 @@ impl Problem {
             },
             load_velocity: matches!(ph.mech, Mechanics::Inertial { .. }).then_some(s.v_m),
             p_m,
-            p_ae: s.f_ae * s.v_ae,
+            p_ae,
             p_pde,
             p_se,
             p_sde,
@@ -136,7 +152,63 @@ impl Problem {
             enthalpy_rate,
             efficiency,
             se_share: (p_m.abs() > significant).then(|| p_se / p_m),
+            ae_rate,
+            ae_efficiency,
             s,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::integrate::{self, Control, VecSink};
+    use crate::problem::{Problem, Sample};
+    use crate::scenario::Scenario;
+
+    fn run(closure: &str, protocol: &str, duration: f64) -> Vec<Sample> {
+        let text = format!(
+            r#"{{"name": "t", "duration": {duration},
+            "muscle": {{"f_ae_max": 30, "d_pde_max": 1000, "r_pde": 0.01, "c_h0": 0.0625,
+                       "serial": {{"law": "linear", "slack_length": 0.01, "stiffness": 30000}}{closure}}},
+            "activation": 1.0, "protocol": {protocol}}}"#
+        );
+        let p = Problem::new(Scenario::from_json(&text).unwrap()).unwrap();
+        let mut sink = VecSink::default();
+        let r = integrate::run(&p, &mut sink, &Control::default());
+        assert!(r.outcome.is_ok());
+        sink.samples
+    }
+
+    /// Issue 15: `H_AE = -P_AE + h_0 = H + P_SE` at every sample, and after a quick release
+    /// (the SE recoils) it is far below Eq. (20)'s `H`, while the two agree once the
+    /// release has settled (`dl_SE/dt -> 0`).
+    #[test]
+    fn ae_side_rate_leaves_out_the_se_recoil() {
+        let release = r#"{"type": "inertial", "length": 0.06, "release": 0.2, "mass": 0.5}"#;
+        let samples = run("", release, 0.35);
+        for s in &samples {
+            let scale = s.enthalpy_rate.abs().max(s.p_se.abs()).max(s.h0);
+            assert!((s.ae_rate - (s.enthalpy_rate + s.p_se)).abs() <= 1e-12 * scale, "t = {}", s.s.t);
+            assert!((s.ae_rate - (-s.p_ae + s.h0)).abs() <= 1e-15 * scale.max(1.0));
+        }
+        let early = samples.iter().find(|s| (s.s.t - 0.2014).abs() < 1e-9).unwrap();
+        let (excess, ae_excess) = (early.enthalpy_rate - early.h0, early.ae_rate - early.h0);
+        assert!(ae_excess < 0.05 * excess, "{ae_excess} vs {excess}");
+        assert!(early.ae_efficiency.unwrap() < 0.5 * early.efficiency.unwrap());
+        let last = samples.last().unwrap();
+        assert!((last.ae_rate / last.enthalpy_rate - 1.0).abs() < 1e-4, "{} vs {}", last.ae_rate, last.enthalpy_rate);
+        assert!((last.ae_efficiency.unwrap() - last.efficiency.unwrap()).abs() < 1e-4);
+    }
+
+    /// Under gearing the two differ even on a steady ramp, by the geared SE's power
+    /// `F_M · kappa · dl_M/dt` (which Eq. 20 counts as enthalpy).
+    #[test]
+    fn under_gearing_ae_side_rate_differs_by_the_geared_se_power() {
+        let ramp = r#"{"type": "isovelocity", "length": 0.06, "start": 0.0, "velocity": -0.05}"#;
+        let samples = run(r#", "closure": {"type": "gearing", "kappa": 0.2}"#, ramp, 0.05);
+        let last = samples.last().unwrap();
+        let geared = last.s.f_m * 0.2 * last.s.v_m;
+        assert!(geared < -1e-3, "{geared}");
+        assert!((last.ae_rate - (last.enthalpy_rate + geared)).abs() < 1e-12 * last.enthalpy_rate);
     }
 }

@@ -169,6 +169,18 @@ pub(crate) const ENERGY: &[Field<Sample>] = &[
         "Share of the muscle power taken by the SE, P_SE / P_M (Section 3.3); absent where |P_M| is negligible",
         Get::Opt(|s| s.se_share),
     ),
+    f(
+        "ae_rate",
+        "W",
+        "AE-side energy rate H_AE = -F_AE * dl_AE/dt + h_0 = H + P_SE: what the active element turns over, without the SE's storage or recoil (equals H at an equilibrium-closure steady state)",
+        Get::Num(|s| s.ae_rate),
+    ),
+    f(
+        "ae_efficiency",
+        "1",
+        "AE-side efficiency -F_M * dl_AE/dt / H_AE (work the contractile side delivers into the SE); absent unless that work is positive",
+        Get::Opt(|s| s.ae_efficiency),
+    ),
 ];
 
 /// What holds the outer end: derived from which command the sample carries.
