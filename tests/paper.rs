@@ -428,3 +428,55 @@ fn committed_docs_paper_files_are_what_sedof_paper_all_writes() {
         );
     }
 }
+
+// --- Figure drawing (issue 15) ------------------------------------------------------
+
+fn chart<'a>(fig: &'a sedof_paper::Figure, name: &str) -> &'a sedof_plot::Chart {
+    &fig.charts.iter().find(|c| c.0 == name).unwrap_or_else(|| panic!("no chart {name}")).1
+}
+
+/// Fig. 5 has a real right-hand `dl_SE/dt` axis (kappa times the left one), the
+/// `-l_M,max` marker and the Appendix B points (1)-(4) at the paper's numbers.
+#[test]
+fn fig5_draws_the_dl_se_axis_the_v_max_marker_and_points_1_to_4() {
+    let fig = fig5::figure();
+    let c = chart(&fig, "fig5.svg");
+    let ax = c.y2.as_ref().expect("right-hand ordinate");
+    assert_eq!(ax.factor, 0.09);
+    assert!(ax.label.starts_with("dl_SE/dt"));
+    let v_max = section33::FIG5.v_max(30.0);
+    let marker = c.series.iter().find(|s| s.name.starts_with("-l_M,max")).unwrap();
+    assert_eq!(marker.points, vec![(0.0, -v_max)]);
+    for label in ["(1) F_M = 6 N", "(2) dl_M/dt = -0.040 m/s", "(3) dl_SE/dt = -0.0036 m/s", "(4) F_AE = 22 N"] {
+        assert!(c.notes.iter().any(|n| n.text == label), "missing {label}: {:?}", c.notes);
+    }
+    let pts = &c.series.iter().find(|s| s.name.starts_with("Appendix B points")).unwrap().points;
+    let ex = fig.table("fig5-example.csv").unwrap();
+    let (v, f_ae) = (ex.column("v_m").unwrap()[0].unwrap(), ex.column("f_ae").unwrap()[0].unwrap());
+    assert_eq!(pts, &vec![(6.0, v), (f_ae, v)]);
+    let svg = c.to_svg();
+    assert!(svg.contains("rotate(90") && svg.contains(">-0.005<"), "right-hand ticks in dl_SE/dt units");
+}
+
+/// Fig. 2: Winters (1990) dash-dotted (Hill 1938 dashed); the efficiency curves of Fig. 2D
+/// reach `v = 0` (value 0 there); the R_PDE = 0.01 time-domain curve has its own panel.
+#[test]
+fn fig2_styles_efficiency_to_zero_speed_and_own_panel_for_r001() {
+    let curves = fig2::curves();
+    let style = |key: &str| curves.iter().find(|c| c.0 == key).unwrap().4;
+    assert_eq!(style("winters1990"), sedof_plot::Style::DashDot);
+    assert_eq!(style("hill1938"), sedof_plot::Style::Dashed);
+    let fig = fig2::closed_form();
+    for s in &chart(&fig, "fig2d.svg").series {
+        let last = s.points.iter().rev().find(|p| p.1.is_finite()).unwrap();
+        assert_eq!(*last, (0.0, 0.0), "{} must end at v = 0 with efficiency 0", s.name);
+    }
+    let mut fig = fig2::closed_form();
+    fig2::add_time_domain(&mut fig).unwrap();
+    let main = chart(&fig, "fig2-td-enthalpy.svg");
+    let own = chart(&fig, "fig2-td-enthalpy-r001.svg");
+    assert!(main.series.iter().all(|s| !s.name.contains("R_PDE 0.01")));
+    assert!(own.series.iter().all(|s| s.name.contains("R_PDE 0.01")) && own.series.len() == 2);
+    let top = |c: &sedof_plot::Chart| c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold(0.0, f64::max);
+    assert!(top(own) > 10.0 * top(main), "{} vs {}", top(own), top(main));
+}

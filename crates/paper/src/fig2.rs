@@ -46,7 +46,7 @@ pub fn curves() -> Vec<(&'static str, &'static str, HeatModel, f64, Style, &'sta
         ("gs_r0", "this model, R_PDE = 0", HeatModel::ThisModel(MEDIAN_R0), h0_r0, Style::Line, "#9ecae1"),
         ("hill1938", "Hill (1938): h = -A dl_M/dt", HeatModel::hill_1938(&MEDIAN, F0), h0, Style::Dashed, "#d62728"),
         ("hill1964", "Hill (1964), reconstructed", HeatModel::hill_1964(&MEDIAN), h0, Style::Dotted, "#2ca02c"),
-        ("winters1990", "Winters (1990) damper", HeatModel::winters_1990(&MEDIAN, F0), h0, Style::Dashed, "#ff7f0e"),
+        ("winters1990", "Winters (1990) damper", HeatModel::winters_1990(&MEDIAN, F0), h0, Style::DashDot, "#ff7f0e"),
     ]
 }
 
@@ -257,6 +257,10 @@ pub fn sweep_forces() -> Vec<f64> {
 pub fn add_time_domain(fig: &mut Figure) -> Result<(), PaperError> {
     let mut enthalpy =
         Chart::new("Fig. 2 time-domain check: H - h_0 at the end of isovelocity ramps", "F_M (N)", "H - h_0 (W)");
+    // The equilibrium closure at R_PDE = 0.01 reaches about 90 W, forty times the others:
+    // it gets its own panel so that the other two are not squashed flat.
+    let mut enthalpy_r001 =
+        Chart::new("Fig. 2 time-domain check: H - h_0, C.1 at R_PDE 0.01 (own scale)", "F_M (N)", "H - h_0 (W)");
     let mut efficiency = Chart::new(
         "Fig. 2 time-domain check: efficiency at the end of isovelocity ramps",
         "F_M (N)",
@@ -275,7 +279,8 @@ pub fn add_time_domain(fig: &mut Figure) -> Result<(), PaperError> {
         let hill = problem.hill();
         let c_h0 = problem.scenario.muscle.c_h0();
         let closed: Vec<_> = linspace(0.0, F0, GRID).into_iter().map(|f| hill.steady_at_force(f, F0, c_h0)).collect();
-        enthalpy.push(
+        let panel = if key == "equilibrium_r001" { &mut enthalpy_r001 } else { &mut enthalpy };
+        panel.push(
             Series::new(
                 format!("{legend} closed"),
                 closed.iter().map(|p| (p.f_m, p.enthalpy_rate - p.maintenance_heat)).collect(),
@@ -283,7 +288,7 @@ pub fn add_time_domain(fig: &mut Figure) -> Result<(), PaperError> {
             )
             .color(color),
         );
-        enthalpy.push(
+        panel.push(
             Series::new(
                 format!("{legend} run"),
                 points.iter().map(|p| (p.f_m, p.enthalpy_excess)).collect(),
@@ -331,6 +336,7 @@ pub fn add_time_domain(fig: &mut Figure) -> Result<(), PaperError> {
     }
     crate::headroom(&mut efficiency);
     fig.charts.push(("fig2-td-enthalpy.svg".into(), enthalpy));
+    fig.charts.push(("fig2-td-enthalpy-r001.svg".into(), enthalpy_r001));
     fig.charts.push(("fig2-td-efficiency.svg".into(), efficiency));
     Ok(())
 }

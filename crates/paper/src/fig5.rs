@@ -4,9 +4,12 @@
 //! example at `F_M = 6 N`.
 //!
 //! Parameters (Appendix B): `kappa = 0.09`, `F_AE,max = F_M,0 = 30 N`,
-//! `D_PDE,max = 2200 N·s/m`, `R_PDE = 0`. The paper draws `dl_SE/dt` on a second
-//! ordinate; here both lines share the `dl_M/dt` axis (the `dl_SE/dt` value of a point is
-//! `kappa` times its ordinate and is in the table).
+//! `D_PDE,max = 2200 N·s/m`, `R_PDE = 0`. As in the paper, `dl_M/dt` is on the left
+//! ordinate and `dl_SE/dt = kappa · dl_M/dt` on a right-hand ordinate of the same plot
+//! (its ticks are `kappa` times the left ones); `-l_M,max` (Eq. 15) is marked where the
+//! hyperbola meets `F_M = 0`, and the worked example follows the paper's labels
+//! (1) `F_M = 6 N` (top), (2) `dl_M/dt = -0.040 m/s` on the hyperbola, (3)
+//! `dl_SE/dt = -0.0036 m/s` on the `F_AE` line, (4) `F_AE = 22 N` (top).
 //!
 //! Appendix B also notes that with `R_PDE > 0` the `F_AE` line meets the velocity axis at
 //! `dl_M/dt = -F_AE,max / (D_PDE,max · kappa) · F_M,0 / ((1-R) · F_M,0 + R · F_AE,max)`, no
@@ -58,13 +61,10 @@ pub fn figure() -> Figure {
 
     // Headroom above the curves for the legend (top right).
     let (y0, y1) = (-1.12 * v_max, 0.6 * v_max);
-    let mut c = Chart::new(
-        "Fig. 5: hyperbola and F_AE line, kappa 0.09, R_PDE 0",
-        "F_M, F_AE (N)",
-        "dl_M/dt (m/s); dl_SE/dt = 0.09 dl_M/dt",
-    );
+    let mut c = Chart::new("Fig. 5: hyperbola and F_AE line, kappa 0.09, R_PDE 0", "F_M, F_AE (N)", "dl_M/dt (m/s)");
     c.x_range = Some((-1.5 * a - 1.0, 1.5 * F0));
     c.y_range = Some((y0, y1));
+    c.y2 = Some(sedof_plot::SecondAxis { label: format!("dl_SE/dt = {} dl_M/dt (m/s)", p.kappa), factor: p.kappa });
     c.push(Series::new("hyperbola, Eq. (11)", curve.xy("f_m", "v_m"), Style::Line).color("#1f77b4"));
     let line: Vec<(f64, f64)> = linspace(-v_max, 1.5 * b, 60).into_iter().map(|v| (p.f_ae(v, F0), v)).collect();
     c.push(Series::new("F_AE(dl_SE/dt), Eq. (6)", line, Style::Dashed).color("#d62728"));
@@ -72,10 +72,29 @@ pub fn figure() -> Figure {
     c.push(
         Series::new("asymptote dl_M/dt = B", vec![(-1.5 * a - 1.0, b), (1.5 * F0, b)], Style::Dotted).color("#999999"),
     );
+    // The path of the paper's arrows: down from (1) to the hyperbola (2), across to the
+    // F_AE line (3), up to (4).
+    let top = 0.45 * v_max;
     c.push(
-        Series::new("Appendix B example", vec![(ex.f_m, ex.v_m), (ex.f_ae, ex.v_m), (0.0, -v_max)], Style::Markers)
+        Series::new(
+            "Appendix B path, F_M = 6 N",
+            vec![(ex.f_m, top), (ex.f_m, ex.v_m), (ex.f_ae, ex.v_m), (ex.f_ae, top)],
+            Style::DashDot,
+        )
+        .color("#2ca02c"),
+    );
+    c.push(
+        Series::new("Appendix B points (2), (3)", vec![(ex.f_m, ex.v_m), (ex.f_ae, ex.v_m)], Style::Markers)
             .color("#2ca02c"),
     );
+    c.note(ex.f_m + 0.3, top, format!("(1) F_M = {} N", ex.f_m));
+    c.note(ex.f_m - 5.5, ex.v_m - 0.012, format!("(2) dl_M/dt = {:.3} m/s", ex.v_m));
+    c.note(ex.f_ae + 0.5, ex.v_m - 0.012, format!("(3) dl_SE/dt = {:.4} m/s", ex.v_se));
+    // Left of its line: the legend occupies the top right.
+    c.note(ex.f_ae - 8.3, top - 0.012, format!("(4) F_AE = {:.0} N", ex.f_ae));
+    c.push(Series::new("-l_M,max (Eq. 15)", vec![(0.0, -v_max)], Style::Markers).color("#000000"));
+    c.push(Series::new("", vec![(-2.0, -v_max), (2.0, -v_max)], Style::Line).color("#000000"));
+    c.note(1.0, -v_max - 0.008, format!("-l_M,max = {:.3} m/s", -v_max));
 
     let r = HillParams { r_pde: 0.01, ..p };
     fig.checks.extend([

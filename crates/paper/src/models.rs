@@ -183,8 +183,10 @@ impl HeatModel {
         let power = -f_m * v;
         let enthalpy_excess = power + h;
         let enthalpy = enthalpy_excess + h0;
-        // Eq. (21) is defined for concentric work only (the paper's Section 3.2).
-        let efficiency = (v < 0.0 && power > 0.0 && enthalpy > 0.0).then(|| power / enthalpy);
+        // Eq. (21) is defined for concentric work only (the paper's Section 3.2); at
+        // `v = 0` it takes its limit 0 (no work, `H = h_0 > 0`), so the curves reach the
+        // isometric point instead of stopping one grid step short of it.
+        let efficiency = (v <= 0.0 && power >= 0.0 && enthalpy > 0.0).then(|| power / enthalpy);
         HeatPoint { f_m, v_m: v, h, enthalpy_excess, enthalpy, efficiency }
     }
 }

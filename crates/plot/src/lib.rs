@@ -25,6 +25,8 @@ pub enum Style {
     Dashed,
     /// Dotted line.
     Dotted,
+    /// Dash-dotted line.
+    DashDot,
     /// Circles at the points, no line.
     Markers,
 }
@@ -75,6 +77,31 @@ pub struct Chart {
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (`None`: from the data).
     pub y_range: Option<(f64, f64)>,
+    /// A right-hand ordinate showing `factor · y` (for a quantity proportional to the
+    /// left one), with its own label and ticks.
+    pub y2: Option<SecondAxis>,
+    /// Text placed at data coordinates (labels of points in a figure).
+    pub notes: Vec<Note>,
+}
+
+/// A right-hand ordinate: its values are `factor` times the left ordinate's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondAxis {
+    /// Axis label (with unit).
+    pub label: String,
+    /// Right value per left value (non-zero).
+    pub factor: f64,
+}
+
+/// A text label at data coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    /// x in data units.
+    pub x: f64,
+    /// y in data units.
+    pub y: f64,
+    /// The text.
+    pub text: String,
 }
 
 impl Chart {
@@ -89,7 +116,14 @@ impl Chart {
             height: 480.0,
             x_range: None,
             y_range: None,
+            y2: None,
+            notes: Vec::new(),
         }
+    }
+
+    /// Adds a text label at `(x, y)` in data units.
+    pub fn note(&mut self, x: f64, y: f64, text: impl Into<String>) {
+        self.notes.push(Note { x, y, text: text.into() });
     }
 
     /// Adds a series.
@@ -118,7 +152,8 @@ impl Chart {
     /// Renders the chart as a standalone SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = (self.width, self.height);
-        let (ml, mr, mt, mb) = (80.0, 20.0, 40.0, 60.0);
+        let mr = if self.y2.is_some() { 80.0 } else { 20.0 };
+        let (ml, mt, mb) = (80.0, 40.0, 60.0);
         let (pw, ph) = (w - ml - mr, h - mt - mb);
         let (x0, x1) = self.range(|p| p.0, self.x_range);
         let (y0, y1) = self.range(|p| p.1, self.y_range);
@@ -152,6 +187,32 @@ impl Chart {
             let _ =
                 writeln!(o, r#"<text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#, ml - 6.0, y + 4.0, fmt_tick(t));
         }
+        if let Some(ax) = self.y2.as_ref().filter(|a| a.factor != 0.0 && a.factor.is_finite()) {
+            // Ticks at round values of the right-hand quantity, placed where the left
+            // ordinate has `value / factor`.
+            let (r0, r1) = (y0 * ax.factor, y1 * ax.factor);
+            let xr = ml + pw;
+            for t in ticks(r0.min(r1), r0.max(r1)) {
+                let y = sy(t / ax.factor);
+                let _ =
+                    writeln!(o, r##"<line x1="{xr:.2}" y1="{y:.2}" x2="{:.2}" y2="{y:.2}" stroke="#333"/>"##, xr + 5.0);
+                let _ = writeln!(
+                    o,
+                    r#"<text x="{:.2}" y="{:.2}" text-anchor="start">{}</text>"#,
+                    xr + 8.0,
+                    y + 4.0,
+                    fmt_tick(t)
+                );
+            }
+            let xl = w - 14.0;
+            let _ = writeln!(
+                o,
+                r#"<text x="{xl:.2}" y="{:.2}" text-anchor="middle" transform="rotate(90 {xl:.2} {:.2})">{}</text>"#,
+                mt + ph / 2.0,
+                mt + ph / 2.0,
+                esc(&ax.label)
+            );
+        }
         let _ = writeln!(o, r##"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="#333"/>"##);
         let _ = writeln!(
             o,
@@ -182,11 +243,7 @@ impl Chart {
                     }
                 }
                 style => {
-                    let dash = match style {
-                        Style::Dashed => r#" stroke-dasharray="7 4""#,
-                        Style::Dotted => r#" stroke-dasharray="2 3""#,
-                        _ => "",
-                    };
+                    let dash = dash_of(style);
                     for run in s.points.split(|p| !(p.0.is_finite() && p.1.is_finite())) {
                         if run.len() < 2 {
                             continue;
@@ -201,9 +258,14 @@ impl Chart {
                 }
             }
             // Legend inside the top-right corner, wide enough for the longest name (about
-            // 6.5 px per character at 12 px), with the series' own mark.
+            // 6.5 px per character at 12 px), with the series' own mark; a series without
+            // a name has no legend entry.
+            if s.name.is_empty() {
+                continue;
+            }
+            let row = self.series[..i].iter().filter(|s| !s.name.is_empty()).count();
             let longest = self.series.iter().map(|s| s.name.chars().count()).max().unwrap_or(0) as f64;
-            let ly = mt + 14.0 + 16.0 * i as f64;
+            let ly = mt + 14.0 + 16.0 * row as f64;
             let lx = (ml + pw - 40.0 - 6.5 * longest).max(ml + 4.0);
             let mark = match s.style {
                 Style::Markers => {
@@ -214,11 +276,7 @@ impl Chart {
                     )
                 }
                 style => {
-                    let dash = match style {
-                        Style::Dashed => r#" stroke-dasharray="7 4""#,
-                        Style::Dotted => r#" stroke-dasharray="2 3""#,
-                        _ => "",
-                    };
+                    let dash = dash_of(style);
                     format!(
                         r#"<line x1="{lx:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{color}" stroke-width="2"{dash}/>"#,
                         ly - 4.0,
@@ -230,8 +288,22 @@ impl Chart {
             let _ = writeln!(o, "{mark}");
             let _ = writeln!(o, r#"<text x="{:.2}" y="{ly:.2}">{}</text>"#, lx + 28.0, esc(&s.name));
         }
+        for n in self.notes.iter().filter(|n| n.x.is_finite() && n.y.is_finite()) {
+            let _ =
+                writeln!(o, r#"<text x="{:.2}" y="{:.2}" font-size="12">{}</text>"#, sx(n.x), sy(n.y), esc(&n.text));
+        }
         o.push_str("</svg>\n");
         o
+    }
+}
+
+/// The SVG dash pattern of a line style.
+fn dash_of(style: Style) -> &'static str {
+    match style {
+        Style::Dashed => r#" stroke-dasharray="7 4""#,
+        Style::Dotted => r#" stroke-dasharray="2 3""#,
+        Style::DashDot => r#" stroke-dasharray="8 3 2 3""#,
+        _ => "",
     }
 }
 
@@ -286,5 +358,20 @@ mod tests {
         assert_eq!(s1, c.to_svg());
         assert!(!s1.contains("NaN"));
         assert!(s1.contains("stroke-dasharray") && s1.contains("<circle"));
+    }
+
+    #[test]
+    fn second_axis_ticks_are_the_scaled_left_values_and_dash_dot_differs() {
+        let mut c = Chart::new("t", "x", "v (m/s)");
+        c.push(Series::new("a", vec![(0.0, -0.15), (1.0, 0.05)], Style::DashDot));
+        c.y_range = Some((-0.15, 0.05));
+        c.y2 = Some(SecondAxis { label: "v_SE (m/s)".into(), factor: 0.1 });
+        c.note(0.5, 0.0, "(1)");
+        let s = c.to_svg();
+        assert!(s.contains("v_SE (m/s)") && s.contains("rotate(90"));
+        assert!(s.contains(">-0.01<") && s.contains(">0.005<"), "right-hand ticks in v_SE units");
+        assert!(s.contains(r#"stroke-dasharray="8 3 2 3""#));
+        assert!(s.contains(">(1)</text>"));
+        assert!(!Chart::new("t", "x", "y").to_svg().contains("rotate(90"));
     }
 }
