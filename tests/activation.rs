@@ -65,7 +65,7 @@ fn first_order_activation_rises_and_falls_with_its_two_time_constants() {
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let header: Vec<&str> = lines.next().unwrap().split(',').map(bare).collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
     let (it, iq, iu, ifae) = (col("t"), col("q"), col("u"), col("f_ae"));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();

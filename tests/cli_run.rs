@@ -17,7 +17,7 @@ impl Csv {
     fn read(path: &Path) -> Csv {
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let mut lines = text.lines();
-        let header = lines.next().expect("a header row").split(',').map(str::to_string).collect();
+        let header = lines.next().expect("a header row").split(',').map(|h| bare(h).to_string()).collect();
         let rows = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
         Csv { header, rows }
     }

@@ -22,7 +22,7 @@ impl Columns {
     fn read(path: &Path) -> Columns {
         let text = std::fs::read_to_string(path).unwrap();
         let mut lines = text.lines();
-        let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+        let header = lines.next().unwrap().split(',').map(|h| crate::common::bare(h).to_string()).collect();
         let rows = lines.map(|l| l.split(',').map(|c| c.parse().unwrap_or(f64::NAN)).collect()).collect();
         Columns { header, rows }
     }

@@ -165,7 +165,7 @@ fn fit_recovers_known_parameters_from_noisy_synthetic_data() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let csv = std::fs::read_to_string(tmp.path().join("truth.csv")).unwrap();
     let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let head: Vec<&str> = lines.next().unwrap().split(',').map(bare).collect();
     let (it, iv) = (head.iter().position(|h| *h == "t").unwrap(), head.iter().position(|h| *h == "v_m").unwrap());
     let rows: Vec<(f64, f64)> = lines
         .map(|l| {

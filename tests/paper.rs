@@ -162,7 +162,7 @@ fn csv_carries_the_maintenance_heat_integral() {
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let text = std::fs::read_to_string(&csv).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').map(bare).collect();
     let (ih0, iq) =
         (header.iter().position(|c| *c == "h0").unwrap(), header.iter().position(|c| *c == "q_h0").unwrap());
     let it = header.iter().position(|c| *c == "t").unwrap();

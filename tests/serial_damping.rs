@@ -251,7 +251,7 @@ fn force_clamp_recoil_through_the_damper() {
 fn csv_columns(path: &std::path::Path, names: &[&str]) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let header: Vec<&str> = lines.next().unwrap().split(',').map(crate::common::bare).collect();
     let idx: Vec<usize> = names.iter().map(|n| header.iter().position(|h| h == n).unwrap()).collect();
     let mut cols = vec![Vec::new(); names.len()];
     for line in lines {

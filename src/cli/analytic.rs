@@ -105,27 +105,29 @@ pub fn run(args: &AnalyticArgs) -> CliResult {
 fn write_csv(path: &std::path::Path, p: &HillParams, f_m0: f64, c_h0: f64) -> std::io::Result<()> {
     let mut f = AtomicFile::create(path)?;
     let w = f.writer();
+    // One header row `name [unit]`, numbers in their shortest round-trip form (as every
+    // CSV sedof writes).
     writeln!(
         w,
-        "f_m,v_m,shortening_velocity,f_ae,v_se,power,shortening_heat,maintenance_heat,enthalpy_rate,efficiency"
+        "f_m [N],v_m [m/s],shortening_velocity [m/s],f_ae [N],v_se [m/s],power [W],shortening_heat [W],maintenance_heat [W],enthalpy_rate [W],efficiency [1]"
     )?;
     for i in 0..=100 {
         let force = f_m0 * i as f64 / 100.0;
         let s = p.steady_at_force(force, f_m0, c_h0);
-        let eff = s.efficiency.map_or(String::new(), |e| format!("{e:e}"));
-        writeln!(
-            w,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{eff}",
-            s.f_m,
-            s.v_m,
-            -s.v_m,
-            s.f_ae,
-            s.v_se,
-            -s.f_m * s.v_m,
-            s.shortening_heat,
-            s.maintenance_heat,
-            s.enthalpy_rate
-        )?;
+        let cells = [
+            Some(s.f_m),
+            Some(s.v_m),
+            Some(-s.v_m),
+            Some(s.f_ae),
+            Some(s.v_se),
+            Some(-s.f_m * s.v_m),
+            Some(s.shortening_heat),
+            Some(s.maintenance_heat),
+            Some(s.enthalpy_rate),
+            s.efficiency,
+        ];
+        let cells: Vec<String> = cells.iter().map(|c| c.map_or(String::new(), sedof_output::shortest)).collect();
+        writeln!(w, "{}", cells.join(","))?;
     }
     f.commit()
 }

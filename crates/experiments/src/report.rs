@@ -3,7 +3,7 @@
 use crate::align::Comparison;
 use crate::data::{Dataset, Kind};
 use sedof_output::atomic::AtomicFile;
-use sedof_output::write_f64;
+use sedof_output::write_shortest;
 use sedof_plot::{Chart, Series, Style};
 use std::io::{self, Write};
 use std::path::Path;
@@ -48,26 +48,27 @@ pub fn write_svg(path: &Path, data: &Dataset, runs: &[(&str, &Comparison)]) -> i
 }
 
 /// Writes one row per measured point: the record's x and y (raw and compared), the
-/// simulated point and the error. Column names carry units.
+/// simulated point and the error. One header row, each column `name [unit]` (as the
+/// run CSV), numbers in their shortest round-trip form.
 pub fn write_csv(path: &Path, data: &Dataset, c: &Comparison) -> io::Result<()> {
-    let (x, y) = match data.kind {
-        Kind::Isometric => ("t_s", "force_N"),
-        Kind::Concentric => ("t_after_release_s", "shortening_velocity_m_per_s"),
-        Kind::QuickRelease => ("shortening_velocity_m_per_s", "force_N"),
+    let (x, xu, y, yu) = match data.kind {
+        Kind::Isometric => ("t", "s", "force", "N"),
+        Kind::Concentric => ("t_after_release", "s", "shortening_velocity", "m/s"),
+        Kind::QuickRelease => ("shortening_velocity", "m/s", "force", "N"),
     };
     let mut f = AtomicFile::create(path)?;
     let mut out = Vec::new();
     writeln!(
         out,
-        "{x},measured_{y}_raw,measured_{y},sim_{x},sim_{y},error_{}",
-        data.kind.error_unit().replace('/', "_per_")
+        "{x} [{xu}],measured_{y}_raw [{yu}],measured_{y} [{yu}],sim_{x} [{xu}],sim_{y} [{yu}],error [{}]",
+        data.kind.error_unit()
     )?;
     for p in &c.points {
         for (i, v) in [p.x, p.measured_raw, p.measured, p.sim_x, p.simulated, p.error].into_iter().enumerate() {
             if i > 0 {
                 out.push(b',');
             }
-            write_f64(&mut out, v);
+            write_shortest(&mut out, v);
         }
         out.push(b'\n');
     }

@@ -1,53 +1,61 @@
-//! CSV export: one header row, one row per output sample, every column of
-//! [`COLUMNS`] (SI units, empty cells where a value is undefined, such as `kappa_eff`
-//! while the muscle does not move).
+//! CSV export: one header row `t [s],q [1],...` (each column `name [unit]`, SI units),
+//! then one row per output sample, every column of [`COLUMNS`]; nothing else (no
+//! comment or units rows). Numbers are the shortest text that parses back to the same
+//! `f64`; a cell is empty where a value is undefined, such as `kappa_eff` while the
+//! muscle does not move.
 
 use crate::atomic::AtomicFile;
-use crate::number::write_f64;
+use crate::number::write_shortest;
 use sedof_core::integrate::Sink;
-use sedof_core::problem::Sample;
+use sedof_core::problem::{column_header, Sample};
 use std::io::{self, Write};
 use std::path::Path;
 
-/// Column names, in order, with their units.
-pub const COLUMNS: [(&str, &str); 36] = [
-    ("t", "s"),
-    ("q", "1"),
-    ("u", "1"),
-    ("l_m", "m"),
-    ("l_se", "m"),
-    ("l_ae", "m"),
-    ("v_m", "m/s"),
-    ("v_se", "m/s"),
-    ("v_ae", "m/s"),
-    ("f_m", "N"),
-    ("f_se", "N"),
-    ("f_ae", "N"),
-    ("f_pde", "N"),
-    ("d_pde", "N*s/m"),
-    ("f_sde", "N"),
-    ("d_se", "N*s/m"),
-    ("kappa_eff", "1"),
-    ("cmd_length", "m"),
-    ("cmd_force", "N"),
-    ("p_m", "W"),
-    ("p_ae", "W"),
-    ("p_pde", "W"),
-    ("p_se", "W"),
-    ("p_sde", "W"),
-    ("e_se", "J"),
-    ("w_m", "J"),
-    ("w_ae", "J"),
-    ("q_pde", "J"),
-    ("q_sde", "J"),
-    ("q_events", "J"),
-    ("residual", "J"),
-    ("h0", "W"),
-    ("q_h0", "J"),
-    ("enthalpy_rate", "W"),
-    ("efficiency", "1"),
-    ("se_share", "1"),
+/// Column names, in order; each header cell is `name [unit]` with the unit from
+/// [`sedof_core::problem::QUANTITIES`].
+pub const COLUMNS: [&str; 36] = [
+    "t",
+    "q",
+    "u",
+    "l_m",
+    "l_se",
+    "l_ae",
+    "v_m",
+    "v_se",
+    "v_ae",
+    "f_m",
+    "f_se",
+    "f_ae",
+    "f_pde",
+    "d_pde",
+    "f_sde",
+    "d_se",
+    "kappa_eff",
+    "cmd_length",
+    "cmd_force",
+    "p_m",
+    "p_ae",
+    "p_pde",
+    "p_se",
+    "p_sde",
+    "e_se",
+    "w_m",
+    "w_ae",
+    "q_pde",
+    "q_sde",
+    "q_events",
+    "residual",
+    "h0",
+    "q_h0",
+    "enthalpy_rate",
+    "efficiency",
+    "se_share",
 ];
+
+/// The header row (without its line end): `t [s],q [1],...`.
+pub fn header() -> String {
+    COLUMNS.map(column_header).join(",")
+}
 
 /// The numbers of one row, in [`COLUMNS`] order (`None` = empty cell).
 pub fn row(s: &Sample) -> [Option<f64>; 36] {
@@ -103,9 +111,12 @@ pub struct CsvSink {
 impl CsvSink {
     /// Creates the (temporary) file and writes the header.
     pub fn create(path: &Path) -> io::Result<Self> {
-        let mut file = AtomicFile::create(path)?;
-        let header: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
-        writeln!(file, "{}", header.join(","))?;
+        Self::from_file(AtomicFile::create(path)?)
+    }
+
+    /// Writes into `file` (a path, standard output, a device) and writes the header.
+    pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
+        writeln!(file, "{}", header())?;
         Ok(Self { file, line: Vec::with_capacity(512), rows: 0 })
     }
 
@@ -128,11 +139,25 @@ impl Sink for CsvSink {
                 self.line.push(b',');
             }
             if let Some(x) = v {
-                write_f64(&mut self.line, *x);
+                write_shortest(&mut self.line, *x);
             }
         }
         self.line.push(b'\n');
         self.rows += 1;
         self.file.write_all(&self.line)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_names_every_column_with_its_unit() {
+        let h = header();
+        assert!(h.starts_with("t [s],q [1],u [1],l_m [m],"), "{h}");
+        assert!(h.contains(",f_m [N],") && h.contains(",d_pde [N*s/m],") && h.ends_with(",se_share [1]"), "{h}");
+        assert_eq!(h.split(',').count(), COLUMNS.len());
+        assert_eq!(row(&Sample::default()).len(), COLUMNS.len());
     }
 }

@@ -10,7 +10,7 @@ pub mod csv;
 pub mod mcap;
 mod number;
 
-pub use number::write_f64;
+pub use number::{shortest, write_f64, write_shortest};
 
 use sedof_core::integrate::{Sink, StepRecord};
 use sedof_core::problem::{Event, Sample};

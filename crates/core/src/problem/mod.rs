@@ -12,7 +12,7 @@ mod sample;
 
 pub use eval::Snapshot;
 pub use layout::{Layout, MechKind, MAX_STATES};
-pub use sample::{EventTotals, Sample};
+pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
 
 use crate::analytic::HillParams;
 use crate::laws::{ForceLength, SerialElastic};

@@ -253,6 +253,22 @@ mod tests {
     use super::*;
     use sedof_core::scenario::Method;
 
+    /// The sampled channels and the CSV take their units from one table
+    /// (`sedof_core::problem::QUANTITIES`): every field named there has its unit here.
+    #[test]
+    fn sampled_fields_carry_the_units_of_the_quantity_table() {
+        let mut checked = 0;
+        for fields in [STATE, FORCES, ENERGY, PROTOCOL] {
+            for fd in fields {
+                if let Some(unit) = sedof_core::problem::quantity_unit(fd.name) {
+                    assert_eq!(fd.unit, unit, "{}", fd.name);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 36, "{checked} fields checked");
+    }
+
     /// The JSON writer copies field names without escaping them.
     #[test]
     fn every_field_name_is_a_plain_identifier() {
