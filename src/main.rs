@@ -37,7 +37,7 @@ struct Cli {
 enum Command {
     /// Run a scenario and write its outputs.
     #[command(after_help = format!(
-        "Examples:\n  sedof run scenarios/quick-release.json --csv qr.csv\n  sedof run scenarios/isovelocity-ramp.json --set protocol.velocity=-0.05 --json --no-output\n\n{EXIT_CODES}"
+        "Examples:\n  sedof run scenarios/quick-release.json --csv qr.csv\n  sedof run quick-release --no-output --csv - --rate 1000 | head\n  sedof run scenarios/isovelocity-ramp.json --set protocol.velocity=-0.05 --json --no-output\n\n{EXIT_CODES}"
     ))]
     Run(cli::run::RunArgs),
     /// Show what an MCAP file holds: channels, message counts, time range, metadata, attachments.
@@ -72,9 +72,14 @@ enum Command {
     Analytic(cli::analytic::AnalyticArgs),
     /// Run the validation suite: paper numbers, steady states of both closures, bidirectionality, energy balance, integrator agreement.
     #[command(
-        after_help = "Examples:\n  sedof validate\n  sedof validate --json\n  sedof validate --plots docs/validation\n\nExit codes:\n  0    every check passed\n  1    a check failed (the failing rows are listed on stderr) or a plot could not be written\n  2    the scenarios folder is missing or empty"
+        after_help = "Examples:\n  sedof validate\n  sedof validate --json\n  sedof validate --plots docs/validation\n\nExit codes:\n  0    every check passed\n  1    a check failed (the failing rows are listed on stderr) or a plot could not be written\n  2    the --scenarios folder is missing or empty (without it, the compiled-in scenarios are used)"
     )]
     Validate(cli::validate::ValidateArgs),
+    /// List the scenarios compiled into sedof (usable by name anywhere a scenario file is expected).
+    #[command(
+        after_help = "Examples:\n  sedof scenarios\n  sedof run quick-release --csv qr.csv\n\nA scenario argument that is no file here but names a shipped scenario (quick-release,\nscenarios/quick-release.json, guenther2007/quickrelease-200) loads the compiled-in copy."
+    )]
+    Scenarios(cli::scenarios::ScenariosArgs),
     /// Print the JSON Schema of scenario files.
     #[command(after_help = "Example:\n  sedof schema > scenario.schema.json")]
     Schema,
@@ -110,6 +115,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cli::fit::run(args, cancel),
         Command::Paper(args) => cli::paper::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
+        Command::Scenarios(args) => cli::scenarios::run(args),
         Command::Schema => {
             println!(
                 "{}",

@@ -26,6 +26,11 @@ pub fn all_scenarios() -> Vec<PathBuf> {
     v
 }
 
+/// The name of a CSV header cell `name [unit]` (the header row of every CSV sedof writes).
+pub fn bare(cell: &str) -> &str {
+    cell.split_once(" [").map_or(cell, |(n, _)| n)
+}
+
 /// Runs the `sedof` binary with `args` in `dir`.
 pub fn sedof(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sedof")).current_dir(dir).args(args).output().expect("sedof runs")
@@ -60,4 +65,25 @@ pub fn run_samples(v: &serde_json::Value) -> Vec<sedof_core::problem::Sample> {
     }
     assert!(report.relative_residual() < 1e-6, "energy residual {:e}", report.relative_residual());
     sink.samples
+}
+
+/// Sizes of the files process `pid` holds open in `dir`: outputs being written, which on
+/// Linux are unnamed (`O_TMPFILE`, shown as `DIR/#INODE (deleted)`) and so cannot be
+/// seen in the folder. Empty once the process is gone.
+pub fn open_outputs(pid: u32, dir: &Path) -> Vec<u64> {
+    let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let Ok(fds) = std::fs::read_dir(format!("/proc/{pid}/fd")) else { return Vec::new() };
+    fds.flatten()
+        .filter(|e| std::fs::read_link(e.path()).is_ok_and(|to| to.starts_with(&dir)))
+        .filter_map(|e| std::fs::metadata(e.path()).ok().filter(|m| m.is_file()).map(|m| m.len()))
+        .collect()
+}
+
+/// Hidden temporary files (`.sedof-PID-N.NAME`) in `dir`.
+pub fn named_temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".sedof-"))
+        .collect()
 }

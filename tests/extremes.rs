@@ -258,20 +258,25 @@ mod faults {
     use std::path::Path;
     use std::process::Command;
 
+    /// Exit 1, the path as given named in full (`--csv PATH`), no temporary file named,
+    /// nothing at the target.
     fn assert_runtime_error(o: &std::process::Output, target: &Path) {
         assert_eq!(o.status.code(), Some(1), "{}", stderr(o));
         let err = stderr(o);
         assert!(err.starts_with("sedof: ") && !err.contains("panicked"), "{err}");
+        assert!(err.contains(&format!("--csv {}", target.display())), "names the path as given: {err}");
+        assert!(!err.contains(".sedof-") && !err.contains(".tmp-"), "names no temporary file: {err}");
         assert!(!target.exists(), "{} exists after a failed write", target.display());
     }
 
     #[test]
-    fn missing_or_non_directory_output_folder() {
+    fn a_file_where_a_folder_should_be() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("plain-file"), "x").unwrap();
-        for target in ["no-such-folder/out.csv", "plain-file/out.csv"] {
+        for target in ["plain-file/out.csv", "plain-file/deeper/out.csv"] {
             let o = sedof(dir.path(), &["run", scenario("isometric-tetanus.json").to_str().unwrap(), "--csv", target]);
-            assert_runtime_error(&o, &dir.path().join(target));
+            assert_runtime_error(&o, Path::new(target));
+            assert!(stderr(&o).contains("plain-file"), "{}", stderr(&o));
         }
         let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(left, vec!["plain-file"]);

@@ -34,7 +34,12 @@ fn hill_json_and_outputs() {
     assert_eq!(file, j);
     let csv = std::fs::read_to_string(out.join("hill.csv")).unwrap();
     assert_eq!(csv.lines().count(), 13);
-    assert!(csv.starts_with("mode,target,f_m,v_m,"));
+    assert!(csv.starts_with("mode [-],target_force [N],target_velocity [m/s],f_m [N],v_m [m/s],"), "{csv}");
+    // Force clamps carry their target force, not a velocity; no exponent spelt `e0`.
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row[0], "isotonic");
+    assert!(row[1].parse::<f64>().is_ok() && row[2].is_empty(), "{row:?}");
+    assert!(!csv.contains("e0,") && !csv.contains(".0,"), "shortest round-trip numbers:\n{csv}");
     let svg = std::fs::read_to_string(out.join("hill.svg")).unwrap();
     assert!(svg.contains("muscle force F_M (N)") && svg.contains("shortening velocity -dl_M/dt (m/s)"));
     // Data markers are clipped to the plot area; the legend's sample marks are not.
@@ -138,7 +143,7 @@ fn analytic_median_piglet_and_curves() {
     let csv = std::fs::read_to_string(dir.path().join("c.csv")).unwrap();
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows.len(), 102);
-    assert!(rows[0].contains("enthalpy_rate") && rows[0].ends_with("efficiency"));
+    assert!(rows[0].starts_with("f_m [N],v_m [m/s],") && rows[0].ends_with("enthalpy_rate [W],efficiency [1]"));
     // At F = 0 the muscle shortens at l_M,max and does no work: efficiency 0.
     let first: Vec<f64> = rows[1].split(',').map(|x| x.parse().unwrap()).collect();
     assert!((first[1] + 0.15).abs() < 1e-12 && first[9] == 0.0);

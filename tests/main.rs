@@ -2,6 +2,7 @@
 //! `sedof` binary on real files in temporary folders, or the libraries directly.
 
 mod activation;
+mod anywhere;
 mod bad_inputs;
 mod cli_run;
 mod closed_form;
@@ -11,6 +12,7 @@ mod extremes;
 mod fuzz;
 mod hill;
 mod mcap;
+mod outputs;
 mod paper;
 mod scenarios;
 mod schema;

@@ -235,7 +235,7 @@ fn csv_and_mcap_carry_the_same_numbers() {
     let r = read(&out);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let header: Vec<&str> = lines.next().unwrap().split(',').map(bare).collect();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), r.messages["/muscle/state"].len());
     let mut compared = 0;
@@ -471,15 +471,12 @@ fn sigint_finishes_the_file_with_every_sample_so_far() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the first chunk reached the temporary file: the run is under way and
-    // its Ctrl-C handler installed.
+    // Wait until the first chunk reached the (unnamed) temporary file: the run is under
+    // way and its Ctrl-C handler installed.
     let started = std::time::Instant::now();
     loop {
-        let grown = std::fs::read_dir(dir.path()).unwrap().any(|e| {
-            e.as_ref().is_ok_and(|e| {
-                e.file_name().to_string_lossy().contains(".tmp-") && e.metadata().is_ok_and(|m| m.len() > 0)
-            })
-        });
+        let grown = open_outputs(child.id(), dir.path()).iter().any(|&len| len > 0)
+            || named_temporaries(dir.path()).iter().any(|n| n.ends_with("long.mcap"));
         if grown {
             break;
         }
@@ -571,13 +568,9 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_temporary_file() {
         .spawn()
         .unwrap();
     let started = std::time::Instant::now();
-    let temps = || {
-        std::fs::read_dir(dir.path())
-            .unwrap()
-            .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().contains(".tmp-")))
-            .count()
-    };
-    while temps() < 2 {
+    let pid = child.id();
+    let temps = || named_temporaries(dir.path()).len();
+    while open_outputs(pid, dir.path()).len() + temps() < 2 {
         assert!(started.elapsed().as_secs() < 60, "the run created no files in 60 s");
         assert!(child.try_wait().unwrap().is_none(), "the run ended before it was interrupted");
         std::thread::sleep(std::time::Duration::from_millis(20));
@@ -586,7 +579,6 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_temporary_file() {
     // The second interrupt must reach the process while the first is still finishing the
     // files (two at once would merge into one): stop the process right after the first,
     // send the second while it is stopped, then let it go on.
-    let pid = child.id();
     let script = format!("kill -INT {pid}; kill -STOP {pid}; sleep 0.1; kill -INT {pid}; sleep 0.1; kill -CONT {pid}");
     let kill = std::process::Command::new("sh").args(["-c", &script]).status();
     assert!(kill.unwrap().success());

@@ -94,13 +94,13 @@ pub fn run(args: &CompareArgs, cancel: Arc<AtomicBool>) -> CliResult {
     }
     let c = align::compare(&trace, &data)
         .map_err(|e| CliError::invalid(anyhow!("{} with {}: {e}", args.scenario.display(), data.file_name())))?;
-    std::fs::create_dir_all(&args.output)
-        .map_err(|e| CliError::runtime(anyhow!("-o {}: cannot create folder: {e}", args.output.display())))?;
+    // Missing folders are created by the writes; an error names the file as -o gave it.
     let svg = args.output.join("compare.svg");
     let csv = args.output.join("compare.csv");
-    report::write_svg(&svg, &data, &[(&trace.scenario.name, &c)])
-        .map_err(|e| CliError::runtime(anyhow!("{}: {e}", svg.display())))?;
-    report::write_csv(&csv, &data, &c).map_err(|e| CliError::runtime(anyhow!("{}: {e}", csv.display())))?;
+    let named =
+        |p: &Path, e: std::io::Error| CliError::runtime(anyhow!("-o {}: {}: {e}", args.output.display(), p.display()));
+    report::write_svg(&svg, &data, &[(&trace.scenario.name, &c)]).map_err(|e| named(&svg, e))?;
+    report::write_csv(&csv, &data, &c).map_err(|e| named(&csv, e))?;
     if args.json {
         let mut v = comparison_json(&data, &c);
         v["scenario"] = json!(trace.scenario.name);

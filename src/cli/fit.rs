@@ -19,8 +19,9 @@ use sedof_core::problem::Problem;
 use sedof_core::scenario::Scenario;
 use sedof_experiments::fit::{self, Case, FitError, FitOptions, FitResult, Param, Progress};
 use sedof_experiments::{align, report, sim};
+use sedof_output::atomic::AtomicFile;
 use serde_json::{json, Value};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -50,7 +51,7 @@ pub struct FitArgs {
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// No progress bar.
+    /// No progress bar, no notes.
     #[arg(short = 'q', long)]
     pub quiet: bool,
     /// Most Levenberg-Marquardt iterations.
@@ -71,7 +72,10 @@ pub struct FitArgs {
 
 /// The scenario file for a record: the file itself, or `<dir>/<kind>-<label>.json`.
 fn scenario_for(arg: &Path, data: &sedof_experiments::data::Dataset) -> CliResult<PathBuf> {
-    if !arg.is_dir() {
+    // A shipped folder (`scenarios/guenther2007` from outside the repository): the
+    // scenario path is looked up among the compiled-in copies by `load`.
+    let shipped = (!arg.exists()).then(|| arg.to_str().and_then(sedof_core::scenario::shipped::folder)).flatten();
+    if !arg.is_dir() && shipped.is_none() {
         return Ok(arg.to_path_buf());
     }
     let label = data.label_text().ok_or_else(|| {
@@ -82,6 +86,12 @@ fn scenario_for(arg: &Path, data: &sedof_experiments::data::Dataset) -> CliResul
         ))
     })?;
     let p = arg.join(format!("{}-{label}.json", data.kind.name()));
+    if let Some(dir) = shipped {
+        let name = format!("{dir}/{}-{label}", data.kind.name());
+        if sedof_core::scenario::shipped::find(name.trim_start_matches('/')).is_some() {
+            return Ok(p);
+        }
+    }
     if !p.is_file() {
         return Err(CliError::invalid(anyhow!("{}: no scenario {} for this record", data.file_name(), p.display())));
     }
@@ -100,6 +110,34 @@ fn parse_bounds(s: &str) -> CliResult<(String, f64, f64)> {
         return Err(bad("need finite LO < HI"));
     }
     Ok((path.trim().to_string(), lo, hi))
+}
+
+/// The path nearest to a misspelt `--param` path: the first part missing from its
+/// object is replaced by the nearest key there (as the scenario checker suggests), the
+/// rest is kept.
+fn param_hint(scenario: &Value, path: &str) -> Option<String> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let mut node = scenario;
+    for (i, part) in parts.iter().enumerate() {
+        let next = match node {
+            Value::Object(m) => m.get(*part),
+            Value::Array(a) => part.parse::<usize>().ok().and_then(|k| a.get(k)),
+            _ => return None,
+        };
+        match (next, node) {
+            (Some(n), _) => node = n,
+            (None, Value::Object(m)) => {
+                let keys: Vec<&str> = m.keys().map(String::as_str).collect();
+                let near = sedof_core::scenario::read::closest(part, &keys)?;
+                let mut fixed: Vec<&str> = parts.clone();
+                fixed[i] = near;
+                let fixed = fixed.join(".");
+                return fit::value_at(scenario, &fixed).is_some().then_some(fixed);
+            }
+            _ => return None,
+        }
+    }
+    None
 }
 
 /// Checks every input (records, scenarios, parameters, bounds) before any fitting.
@@ -127,8 +165,9 @@ fn prepare(args: &FitArgs) -> CliResult<(Vec<Case>, Vec<Param>, Vec<PathBuf>)> {
     for path in &args.params {
         let start = fit::value_at(&cases[0].scenario, path).ok_or_else(|| {
             CliError::invalid(anyhow!(
-                "--param {path}: {} has no number at this path; the path must name a numeric field present in the scenario (e.g. muscle.d_pde_max)",
-                paths[0].display()
+                "--param {path}: {} has no number at this path{}; the path must name a numeric field present in the scenario (e.g. muscle.d_pde_max)",
+                paths[0].display(),
+                param_hint(&cases[0].scenario, path).map(|p| format!(" (did you mean {p:?}?)")).unwrap_or_default()
             ))
         })?;
         let (lower, upper) = bounds
@@ -183,8 +222,10 @@ fn result_json(r: &FitResult) -> Value {
     })
 }
 
+/// Writes the fitted scenarios, the overlays and fit.json into `dir` (missing folders
+/// are created); an error names the file as `-o` gave its folder.
 fn write_outputs(dir: &Path, cases: &[Case], r: &FitResult, summary: &Value) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| anyhow!("-o {}: cannot create folder: {e}", dir.display()))?;
+    let named = |p: &Path, e: std::io::Error| anyhow!("-o {}: {}: {e}", dir.display(), p.display());
     let params: Vec<Param> = r.params.iter().map(|p| p.param.clone()).collect();
     let x0: Vec<f64> = params.iter().map(|p| p.start).collect();
     let x1: Vec<f64> = r.params.iter().map(|p| p.value).collect();
@@ -198,15 +239,26 @@ fn write_outputs(dir: &Path, cases: &[Case], r: &FitResult, summary: &Value) -> 
             runs.push((align::compare(&t, &c.data)?, v));
         }
         let fitted = &runs[1].1;
-        std::fs::write(dir.join(format!("{stem}.fitted.json")), serde_json::to_string_pretty(fitted)? + "\n")?;
-        report::write_svg(&dir.join(format!("{stem}.svg")), &c.data, &[("start", &runs[0].0), ("fitted", &runs[1].0)])?;
+        let json = dir.join(format!("{stem}.fitted.json"));
+        put(&json, (serde_json::to_string_pretty(fitted)? + "\n").as_bytes()).map_err(|e| named(&json, e))?;
+        let svg = dir.join(format!("{stem}.svg"));
+        report::write_svg(&svg, &c.data, &[("start", &runs[0].0), ("fitted", &runs[1].0)])
+            .map_err(|e| named(&svg, e))?;
     }
-    std::fs::write(dir.join("fit.json"), serde_json::to_string_pretty(summary)? + "\n")?;
-    Ok(())
+    let json = dir.join("fit.json");
+    put(&json, (serde_json::to_string_pretty(summary)? + "\n").as_bytes()).map_err(|e| named(&json, e))
+}
+
+/// Writes one file atomically (missing folders are created).
+fn put(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = AtomicFile::create(path)?;
+    f.writer().write_all(bytes)?;
+    f.commit()
 }
 
 /// Runs `sedof fit`.
 pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
+    load::set_quiet(args.quiet);
     let (cases, params, _paths) = prepare(args)?;
     let bar = ProgressBar::new_spinner();
     if args.quiet || !std::io::stderr().is_terminal() {

@@ -10,6 +10,7 @@ use sedof_hill::fit::{rel_diff, FitError, HillFit};
 use sedof_hill::sweep::{self, HillError, Selection, Settle};
 use sedof_hill::{Analysis, Options};
 use sedof_output::atomic::AtomicFile;
+use sedof_output::shortest;
 use sedof_plot::{Chart, Series, Style};
 use serde_json::{json, Value};
 use std::io::{IsTerminal, Write};
@@ -35,7 +36,7 @@ pub struct HillArgs {
     /// Print one JSON object (points, fit, predicted, paper) instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// No progress bar.
+    /// No progress bar, no notes.
     #[arg(short, long)]
     pub quiet: bool,
     /// Compare with the paper's Eqs. 13-14 at this kappa (default: the closure's kappa
@@ -61,6 +62,7 @@ pub struct HillArgs {
 
 /// Runs `sedof hill`.
 pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
+    super::load::set_quiet(args.quiet);
     let selection = Selection::from_name(&args.mode)
         .ok_or_else(|| CliError::invalid(anyhow!("--mode = {}: must be isotonic, isovelocity or both", args.mode)))?;
     if args.points < 4 {
@@ -137,7 +139,7 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
     }
     let doc = to_json(&analysis, &scenario.name);
     if let Some(dir) = &args.output {
-        write_outputs(dir, &analysis, &doc).map_err(|e| CliError::runtime(anyhow!("-o {}: {e}", dir.display())))?;
+        write_outputs(dir, &analysis, &doc).map_err(CliError::runtime)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
@@ -339,39 +341,58 @@ pub fn chart(a: &Analysis, title: &str) -> Chart {
     c
 }
 
-fn write_outputs(dir: &Path, a: &Analysis, doc: &Value) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let put = |name: &str, bytes: &[u8]| -> std::io::Result<()> {
-        let mut f = AtomicFile::create(&dir.join(name))?;
-        f.writer().write_all(bytes)?;
-        f.commit()
-    };
-    put("hill.json", (serde_json::to_string_pretty(doc).expect("JSON") + "\n").as_bytes())?;
-    let mut csv =
-        String::from("mode,target,f_m,v_m,shortening_velocity,settled,t,spread,kappa_eff,fitted_v_m,predicted_v_m\n");
+/// hill.csv: one row per run, one header row with `name [unit]` columns (`[-]` marks
+/// text), numbers in their shortest round-trip form. The target is in `target_force`
+/// (force clamps) or `target_velocity` (ramps), the other cell empty.
+fn hill_csv(a: &Analysis) -> String {
+    let mut csv = String::from(
+        "mode [-],target_force [N],target_velocity [m/s],f_m [N],v_m [m/s],shortening_velocity [m/s],settled [-],t [s],spread [1],kappa_eff [1],fitted_v_m [m/s],predicted_v_m [m/s]\n",
+    );
     let s = &a.setup;
+    let cell = |x: Option<f64>| x.map_or(String::new(), shortest);
     for p in &a.points {
         let fitted = a.fit.as_ref().ok().map(|f| -f.b * (f.f_m0 - p.f_m) / (p.f_m + f.a));
         let predicted = s.predicted.velocity(p.f_m, s.f_m0);
-        let cell = |x: Option<f64>| x.filter(|v| v.is_finite()).map_or(String::new(), |v| format!("{v:e}"));
-        csv.push_str(&format!(
-            "{},{:e},{},{},{},{},{:e},{},{},{},{}\n",
-            p.job.mode.name(),
-            p.job.target,
+        let isotonic = p.job.mode == sweep::Mode::Isotonic;
+        let cells = [
+            p.job.mode.name().to_string(),
+            cell(isotonic.then_some(p.job.target)),
+            cell((!isotonic).then_some(p.job.target)),
             cell(Some(p.f_m)),
             cell(Some(p.v_m)),
             cell(Some(-p.v_m)),
-            p.settled,
-            p.t,
+            p.settled.to_string(),
+            cell(Some(p.t)),
             cell(Some(p.spread)),
             cell(p.kappa_eff),
             cell(fitted),
             cell(Some(predicted)),
-        ));
+        ];
+        csv.push_str(&cells.join(","));
+        csv.push('\n');
     }
-    put("hill.csv", csv.as_bytes())?;
+    csv
+}
+
+/// Writes the four files into `dir` (missing folders are created); an error names the
+/// file as `-o` gave its folder.
+fn write_outputs(dir: &Path, a: &Analysis, doc: &Value) -> anyhow::Result<()> {
+    let named = |name: &str, e: std::io::Error| anyhow!("-o {}: {}: {e}", dir.display(), dir.join(name).display());
+    let put = |name: &str, bytes: &[u8]| -> anyhow::Result<()> {
+        let write = || -> std::io::Result<()> {
+            let mut f = AtomicFile::create(&dir.join(name))?;
+            f.writer().write_all(bytes)?;
+            f.commit()
+        };
+        write().map_err(|e| named(name, e))
+    };
+    put("hill.json", (serde_json::to_string_pretty(doc).expect("JSON") + "\n").as_bytes())?;
+    put("hill.csv", hill_csv(a).as_bytes())?;
     let title = format!("Steady states of {} on Hill's hyperbola", doc["scenario"].as_str().unwrap_or("scenario"));
     put("hill.svg", chart(a, &title).to_svg().as_bytes())?;
-    let file = AtomicFile::create(&dir.join("hill.mcap"))?;
-    sedof_hill::record::write_mcap(file, a)?.commit()
+    let mcap = || -> std::io::Result<()> {
+        let file = AtomicFile::create(&dir.join("hill.mcap"))?;
+        sedof_hill::record::write_mcap(file, a)?.commit()
+    };
+    mcap().map_err(|e| named("hill.mcap", e))
 }

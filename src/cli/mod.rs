@@ -7,6 +7,8 @@ pub mod hill;
 pub mod inspect;
 pub mod load;
 pub mod paper;
+pub mod progress;
 pub mod run;
+pub mod scenarios;
 pub mod summary;
 pub mod validate;

@@ -49,9 +49,7 @@ pub fn run(args: &PaperArgs) -> CliResult {
         Which::All => vec![Which::Fig2, Which::Fig3, Which::Fig4, Which::Fig5],
         w => vec![w],
     };
-    std::fs::create_dir_all(&args.output).map_err(|e| {
-        CliError::runtime(anyhow!("-o/--output = {}: cannot create the folder: {e}", args.output.display()))
-    })?;
+    // Missing folders are created by the first write (the rule of every subcommand).
     for w in which {
         let fig = match w {
             Which::Fig2 => fig2::figure()
@@ -75,7 +73,7 @@ fn write_figure(fig: &Figure, dir: &Path) -> CliResult<()> {
             f.writer().write_all(contents.as_bytes())?;
             f.commit()
         };
-        write().map_err(|e| CliError::runtime(anyhow!("writing {}: {e}", path.display())))?;
+        write().map_err(|e| CliError::runtime(anyhow!("-o {}: {}: {e}", dir.display(), path.display())))?;
         println!("wrote {}", path.display());
     }
     Ok(())

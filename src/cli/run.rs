@@ -1,18 +1,23 @@
 //! `sedof run`: replay a scenario, write its outputs, print a summary.
 //!
 //! Everything is checked before any file is created: the scenario, every `--set`, and the
-//! output paths. Outputs are written under temporary names and appear under their own
+//! output paths. Outputs are written to temporary files and appear under their own
 //! names only when the run ends with samples (completed, solver failure or interrupt);
-//! after a failure they hold every sample produced before it.
+//! after a failure they hold every sample produced before it. `-` is standard output;
+//! devices and pipes are written straight through (see `sedof_output::atomic`). A
+//! successful run says what it wrote in one line on stderr (nothing with `-q`).
 
+use super::progress::Progress;
 use super::{load, summary};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
 use sedof_core::integrate::{self, Control, RunError};
+use sedof_output::atomic::AtomicFile;
 use sedof_output::csv::CsvSink;
 use sedof_output::mcap::{self, McapOptions, McapSink, RunInfo, ScenarioFile};
 use sedof_output::Tee;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -42,10 +47,12 @@ impl From<CompressionArg> for mcap::Compression {
 /// Arguments of `sedof run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Scenario file (JSON; `sedof schema` prints its format).
+    /// Scenario file (JSON; `sedof schema` prints its format), or the name of a shipped
+    /// scenario (`sedof scenarios` lists them).
     pub scenario: PathBuf,
-    /// MCAP output file (open it in Foxglove; see docs/foxglove.md). Without -o and
-    /// without --no-output, the run writes `<scenario name>.mcap` in the current folder.
+    /// MCAP output file (open it in Foxglove; see docs/foxglove.md); `-` for standard
+    /// output when it is not a terminal. Without -o and without --no-output, the run
+    /// writes `<scenario name>.mcap` in the current folder. Missing folders are created.
     #[arg(short = 'o', long = "output", value_name = "OUT.mcap")]
     pub output: Option<PathBuf>,
     /// Compression of the MCAP chunks.
@@ -55,7 +62,8 @@ pub struct RunArgs {
     /// differs from run to run; without it, one scenario always gives the same bytes).
     #[arg(long)]
     pub record_timing: bool,
-    /// Also write every sample as CSV (header row, SI units).
+    /// Also write every sample as CSV (one header row `t [s],q [1],...`, SI units); `-`
+    /// for standard output.
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
     /// Print a JSON summary (final state, solver statistics, energy balance) on stdout.
@@ -65,23 +73,95 @@ pub struct RunArgs {
     /// (e.g. --set muscle.r_pde=0.2 --set solver.method=bdf). Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
-    /// Write no output file (simulation and summary only).
-    #[arg(long, conflicts_with_all = ["output", "csv"])]
+    /// Output rate in samples per second: short for --set output.rate=HZ (applied after
+    /// every --set).
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<String>,
+    /// Write no MCAP file (with --csv, only the CSV; else the simulation and summary only).
+    #[arg(long, conflicts_with = "output")]
     pub no_output: bool,
+    /// Print nothing on stderr when the run succeeds (no closing line, no warnings, no
+    /// progress bar); errors are still printed.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
-/// The MCAP path: `-o`, else `<scenario name>.mcap` here, else none (`--no-output`).
-fn mcap_path(args: &RunArgs, name: &str) -> Option<PathBuf> {
-    if args.no_output {
-        None
-    } else {
-        Some(args.output.clone().unwrap_or_else(|| PathBuf::from(format!("{name}.mcap"))))
+/// Where one output goes.
+#[derive(Debug, Clone, PartialEq)]
+enum Target {
+    /// Standard output (`-`).
+    Stdout,
+    /// A path, as given.
+    File(PathBuf),
+}
+
+impl Target {
+    fn from(p: &Path) -> Self {
+        if p.as_os_str() == "-" {
+            Target::Stdout
+        } else {
+            Target::File(p.to_path_buf())
+        }
+    }
+
+    /// As the user gave it.
+    fn arg(&self) -> String {
+        match self {
+            Target::Stdout => "-".into(),
+            Target::File(p) => p.display().to_string(),
+        }
+    }
+
+    /// For the closing line.
+    fn shown(&self) -> String {
+        match self {
+            Target::Stdout => "standard output".into(),
+            Target::File(p) => p.display().to_string(),
+        }
+    }
+
+    fn open(&self) -> std::io::Result<AtomicFile> {
+        match self {
+            Target::Stdout => AtomicFile::stdout(),
+            Target::File(p) => AtomicFile::create(p),
+        }
     }
 }
 
-/// Rejects two outputs aimed at one file (the second rename would replace the first).
-fn check_distinct(mcap: Option<&Path>, csv: Option<&Path>) -> CliResult<()> {
-    if let (Some(m), Some(c)) = (mcap, csv) {
+/// The MCAP target: `-o`, else `<scenario name>.mcap` here, else none (`--no-output`).
+fn mcap_target(args: &RunArgs, name: &str) -> Option<Target> {
+    if args.no_output {
+        None
+    } else {
+        Some(args.output.as_deref().map_or_else(|| Target::File(PathBuf::from(format!("{name}.mcap"))), Target::from))
+    }
+}
+
+/// Rejects two outputs aimed at one file (the second rename would replace the first)
+/// and two outputs on standard output at once.
+fn check_targets(mcap: Option<&Target>, csv: Option<&Target>, json: bool) -> CliResult<()> {
+    let mut on_stdout = Vec::new();
+    if mcap == Some(&Target::Stdout) {
+        if std::io::stdout().is_terminal() {
+            return Err(CliError::invalid(anyhow!(
+                "-o -: standard output is a terminal, and MCAP is binary: redirect it (`-o - > run.mcap`, `-o - | ...`) or give a file name"
+            )));
+        }
+        on_stdout.push("-o -");
+    }
+    if csv == Some(&Target::Stdout) {
+        on_stdout.push("--csv -");
+    }
+    if json {
+        on_stdout.push("--json");
+    }
+    if on_stdout.len() > 1 {
+        return Err(CliError::invalid(anyhow!(
+            "{}: both write to standard output; send one of them to a file",
+            on_stdout.join(" and ")
+        )));
+    }
+    if let (Some(Target::File(m)), Some(Target::File(c))) = (mcap, csv) {
         let same = m == c || matches!((std::path::absolute(m), std::path::absolute(c)), (Ok(a), Ok(b)) if a == b);
         if same {
             return Err(CliError::invalid(anyhow!(
@@ -93,34 +173,54 @@ fn check_distinct(mcap: Option<&Path>, csv: Option<&Path>) -> CliResult<()> {
     Ok(())
 }
 
+/// The overrides, with `--rate` last.
+fn overrides(args: &RunArgs) -> CliResult<Vec<String>> {
+    let mut sets = args.sets.clone();
+    if let Some(r) = &args.rate {
+        match r.trim().parse::<f64>() {
+            Ok(hz) if hz.is_finite() && hz > 0.0 => sets.push(format!("output.rate={hz}")),
+            _ => {
+                return Err(CliError::invalid(anyhow!("--rate = {r}: must be a positive number of samples per second")))
+            }
+        }
+    }
+    Ok(sets)
+}
+
 /// Runs a scenario.
 pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
-    let (problem, text) = load::problem(&args.scenario, &args.sets)?;
-    let mcap_target = mcap_path(args, &problem.scenario.name);
-    check_distinct(mcap_target.as_deref(), args.csv.as_deref())?;
+    load::set_quiet(args.quiet);
+    let sets = overrides(args)?;
+    let (problem, text) = load::problem(&args.scenario, &sets)?;
+    let mcap_target = mcap_target(args, &problem.scenario.name);
+    let csv_target = args.csv.as_deref().map(Target::from);
+    check_targets(mcap_target.as_ref(), csv_target.as_ref(), args.json)?;
     for w in &problem.scenario.warnings {
-        eprintln!("warning: {w}");
+        load::note(&format!("warning: {w}"));
     }
     let attachment_name =
         args.scenario.file_name().map_or_else(|| "scenario.json".to_string(), |n| n.to_string_lossy().into_owned());
+    let attachment_name =
+        if attachment_name.ends_with(".json") { attachment_name } else { format!("{attachment_name}.json") };
     let options = McapOptions { compression: args.compression.into(), ..McapOptions::default() };
     let mut mcap = match &mcap_target {
-        Some(p) => Some(
-            McapSink::create(
-                p,
-                &problem,
-                Some(ScenarioFile { name: &attachment_name, bytes: text.as_bytes() }),
-                &options,
-            )
-            .map_err(|e| CliError::runtime(anyhow!("-o {}: {e}", p.display())))?,
+        Some(t) => {
+            let at = |e: std::io::Error| CliError::runtime(anyhow!("-o {}: {e}", t.arg()));
+            let file = t.open().map_err(at)?;
+            let scenario_file = ScenarioFile { name: &attachment_name, bytes: text.as_bytes() };
+            Some(McapSink::new(file, &problem, Some(scenario_file), &options).map_err(at)?)
+        }
+        None => None,
+    };
+    let mut csv = match &csv_target {
+        Some(t) => Some(
+            CsvSink::from_file(t.open().map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?)
+                .map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?,
         ),
         None => None,
     };
-    let mut csv = match &args.csv {
-        Some(p) => Some(CsvSink::create(p).map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", p.display())))?),
-        None => None,
-    };
     let started = Instant::now();
+    let mut progress = Progress::new(problem.scenario.duration, args.quiet);
     let report = {
         let mut tee = Tee::new();
         if let Some(m) = mcap.as_mut() {
@@ -129,13 +229,15 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         if let Some(c) = csv.as_mut() {
             tee.push(c);
         }
+        tee.push(&mut progress);
         integrate::run(&problem, &mut tee, &Control { cancel: Some(cancel) })
     };
+    progress.finish();
     let wall = started.elapsed().as_secs_f64();
     // A sink that failed to write (full disk, lost folder) leaves no file behind: its
     // temporary file is removed when the sink is dropped.
     let keep = !matches!(report.outcome, Err(RunError::Output(_))) && report.samples > 0;
-    if let (Some(m), Some(p)) = (mcap, &mcap_target) {
+    if let (Some(m), Some(t)) = (mcap, &mcap_target) {
         if keep {
             let info = RunInfo {
                 report: &report,
@@ -143,12 +245,12 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
                 version: env!("CARGO_PKG_VERSION"),
                 wall_time_s: args.record_timing.then_some(wall),
             };
-            m.commit(&info).map_err(|e| CliError::runtime(anyhow!("-o {}: {e}", p.display())))?;
+            m.commit(&info).map_err(|e| CliError::runtime(anyhow!("-o {}: {e}", t.arg())))?;
         }
     }
-    if let Some(c) = csv {
+    if let (Some(c), Some(t)) = (csv, &csv_target) {
         if keep {
-            c.commit().map_err(|e| CliError::runtime(anyhow!("--csv: {e}")))?;
+            c.commit().map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?;
         }
     }
     if args.json {
@@ -158,7 +260,16 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         );
     }
     match report.outcome {
-        Ok(()) => Ok(code::OK),
+        Ok(()) => {
+            load::note(&closing_line(
+                mcap_target.as_ref(),
+                csv_target.as_ref(),
+                &problem.scenario.name,
+                report.samples,
+                wall,
+            ));
+            Ok(code::OK)
+        }
         Err(RunError::Interrupted { t }) => {
             eprintln!("sedof: interrupted at t = {t} s; outputs hold the {} samples so far", report.samples);
             Ok(code::INTERRUPTED)
@@ -166,8 +277,8 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         Err(RunError::Output(e)) => {
             let targets: Vec<String> = mcap_target
                 .iter()
-                .map(|p| format!("-o {}", p.display()))
-                .chain(args.csv.iter().map(|p| format!("--csv {}", p.display())))
+                .map(|t| format!("-o {}", t.arg()))
+                .chain(csv_target.iter().map(|t| format!("--csv {}", t.arg())))
                 .collect();
             Err(CliError::runtime(anyhow!(
                 "writing output ({}): {e}; no output file was left behind",
@@ -182,5 +293,21 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
                 report.samples
             ),
         }),
+    }
+}
+
+/// The line a successful run prints on stderr:
+/// `wrote quick-release.mcap (3501 samples, completed, 0.03 s)`.
+fn closing_line(mcap: Option<&Target>, csv: Option<&Target>, name: &str, samples: u64, wall: f64) -> String {
+    let what = |t: &Target, kind: &str| match t {
+        Target::Stdout => format!("{kind} to standard output"),
+        t => t.shown(),
+    };
+    let files: Vec<String> = mcap.map(|t| what(t, "MCAP")).into_iter().chain(csv.map(|t| what(t, "CSV"))).collect();
+    let stats = format!("({samples} samples, completed, {wall:.2} s)");
+    if files.is_empty() {
+        format!("ran {name} {stats}; no output file (--no-output)")
+    } else {
+        format!("wrote {} {stats}", files.join(" and "))
     }
 }

@@ -32,9 +32,10 @@ pub struct ValidateArgs {
     /// Print the table as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Folder of the shipped scenarios for the energy and integrator checks.
-    #[arg(long, default_value = "scenarios", value_name = "DIR")]
-    pub scenarios: PathBuf,
+    /// Folder of scenarios for the energy and integrator checks (default: the shipped
+    /// scenarios compiled into sedof, so the command works from any folder).
+    #[arg(long, value_name = "DIR")]
+    pub scenarios: Option<PathBuf>,
     /// Also write the steady-state plots (SVG) into DIR.
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
@@ -88,7 +89,7 @@ impl Check {
 
 /// Runs `sedof validate`.
 pub fn run(args: &ValidateArgs) -> CliResult {
-    let scenarios = shipped(&args.scenarios)?;
+    let scenarios = shipped(args.scenarios.as_deref())?;
     if let Some(dir) = &args.plots {
         std::fs::create_dir_all(dir).map_err(|e| CliError::runtime(anyhow!("--plots {}: {e}", dir.display())))?;
     }
@@ -153,20 +154,29 @@ pub fn markdown_table(checks: &[Check]) -> String {
     o
 }
 
-fn shipped(dir: &Path) -> CliResult<Vec<PathBuf>> {
-    let rd = std::fs::read_dir(dir).map_err(|e| {
-        CliError::invalid(anyhow!(
-            "--scenarios = {}: cannot read the folder ({e}); run from the repository root or pass --scenarios DIR",
-            dir.display()
-        ))
-    })?;
+/// The scenarios as (name, text): those of `--scenarios DIR`, else the compiled-in
+/// top-level ones (the same files as `scenarios/*.json` in the repository).
+fn shipped(dir: Option<&Path>) -> CliResult<Vec<(String, String)>> {
+    let Some(dir) = dir else {
+        let v = sedof_core::scenario::shipped::in_folder("").map(|s| (s.name().to_string(), s.text.to_string()));
+        return Ok(v.collect());
+    };
+    let rd = std::fs::read_dir(dir)
+        .map_err(|e| CliError::invalid(anyhow!("--scenarios = {}: cannot read the folder ({e})", dir.display())))?;
     let mut v: Vec<PathBuf> =
         rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "json")).collect();
     v.sort();
     if v.is_empty() {
         return Err(CliError::invalid(anyhow!("--scenarios = {}: no *.json scenario files in it", dir.display())));
     }
-    Ok(v)
+    v.iter()
+        .map(|p| {
+            let name = p.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned());
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError::invalid(anyhow!("--scenarios = {}: {}: {e}", dir.display(), p.display())))?;
+            Ok((name, text))
+        })
+        .collect()
 }
 
 fn rel(group: &'static str, name: impl Into<String>, expected: f64, obtained: f64, tol: f64) -> Check {
@@ -278,12 +288,9 @@ fn run_one(s: &Scenario) -> Result<Report, String> {
     Ok(integrate::run(&p, &mut NullSink, &Control::default()))
 }
 
-fn run_checks(c: &mut Vec<Check>, files: &[PathBuf]) {
-    for path in files {
-        let name = path.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned());
-        let loaded = std::fs::read_to_string(path)
-            .map_err(|e| e.to_string())
-            .and_then(|t| Scenario::from_json(&t).map_err(|e| e.to_string()));
+fn run_checks(c: &mut Vec<Check>, files: &[(String, String)]) {
+    for (name, text) in files {
+        let loaded = Scenario::from_json(text);
         let scenario = match loaded {
             Ok(s) => s,
             Err(_) => {

@@ -10,6 +10,7 @@ mod check;
 pub mod read;
 pub mod schema;
 pub mod set;
+pub mod shipped;
 
 pub use read::Issue;
 
