@@ -94,6 +94,7 @@ fn dash_is_standard_output_and_two_outputs_there_are_refused() {
         (&["--csv", "-", "-o", "-"][..], ["-o -", "--csv -"]),
         (&["--csv", "-", "--json"][..], ["--csv -", "--json"]),
         (&["-o", "-", "--json"][..], ["-o -", "--json"]),
+        (&["--csv", "/dev/stdout", "--json"][..], ["--csv /dev/stdout", "--json"]),
     ] {
         let o = sedof(dir.path(), &[&["run", s(&qr)][..], args].concat());
         assert_eq!(o.status.code(), Some(2), "{args:?}");

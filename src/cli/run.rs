@@ -120,6 +120,15 @@ impl Target {
         }
     }
 
+    /// Whether this is standard output: `-`, or a path leading to descriptor 1
+    /// (`/dev/stdout`, `/proc/self/fd/1`).
+    fn is_stdout(&self) -> bool {
+        match self {
+            Target::Stdout => true,
+            Target::File(p) => sedof_output::atomic::descriptor_of_path(p) == Some(1),
+        }
+    }
+
     fn open(&self) -> std::io::Result<AtomicFile> {
         match self {
             Target::Stdout => AtomicFile::stdout(),
@@ -141,19 +150,20 @@ fn mcap_target(args: &RunArgs, name: &str) -> Option<Target> {
 /// and two outputs on standard output at once.
 fn check_targets(mcap: Option<&Target>, csv: Option<&Target>, json: bool) -> CliResult<()> {
     let mut on_stdout = Vec::new();
-    if mcap == Some(&Target::Stdout) {
+    if let Some(m) = mcap.filter(|t| t.is_stdout()) {
         if std::io::stdout().is_terminal() {
             return Err(CliError::invalid(anyhow!(
-                "-o -: standard output is a terminal, and MCAP is binary: redirect it (`-o - > run.mcap`, `-o - | ...`) or give a file name"
+                "-o {}: standard output is a terminal, and MCAP is binary: redirect it (`-o - > run.mcap`, `-o - | ...`) or give a file name",
+                m.arg()
             )));
         }
-        on_stdout.push("-o -");
+        on_stdout.push(format!("-o {}", m.arg()));
     }
-    if csv == Some(&Target::Stdout) {
-        on_stdout.push("--csv -");
+    if let Some(c) = csv.filter(|t| t.is_stdout()) {
+        on_stdout.push(format!("--csv {}", c.arg()));
     }
     if json {
-        on_stdout.push("--json");
+        on_stdout.push("--json".to_string());
     }
     if on_stdout.len() > 1 {
         return Err(CliError::invalid(anyhow!(

@@ -137,6 +137,15 @@ fn classify(target: &Path) -> io::Result<Kind> {
     Err(io::Error::other("too many levels of symbolic links"))
 }
 
+/// The descriptor of this process a path leads to (`/dev/stdout` gives 1), following
+/// symbolic links; `None` for anything else.
+pub fn descriptor_of_path(target: &Path) -> Option<i32> {
+    match classify(target) {
+        Ok(Kind::Descriptor(fd)) => Some(fd),
+        _ => None,
+    }
+}
+
 /// The folder a file path lies in (`.` for a bare name).
 fn folder_of(p: &Path) -> PathBuf {
     match p.parent() {
@@ -574,5 +583,7 @@ mod tests {
         assert_eq!(descriptor_of(Path::new("/proc/self/fd/1")), Some(1));
         assert_eq!(descriptor_of(Path::new("/dev/fd/7")), Some(7));
         assert_eq!(descriptor_of(Path::new("/dev/null")), None);
+        assert_eq!(descriptor_of_path(Path::new("/dev/stdout")), Some(1));
+        assert_eq!(descriptor_of_path(&link), None);
     }
 }
