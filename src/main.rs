@@ -65,9 +65,9 @@ enum Command {
         after_help = "Examples:\n  sedof hill scenarios/isotonic-clamp.json\n  sedof hill scenarios/gearing-median-piglet.json --points 16 -o hill-gearing --json\n  sedof hill scenarios/isotonic-clamp.json --paper-kappa 0.2 --mode isovelocity\n\nExit codes:\n  0    done (runs that did not settle are listed on stderr and left out of the fit)\n  1    an output file could not be written\n  2    invalid input (scenario, flags)\n  3    too few settled runs for a fit\n  130  interrupted"
     )]
     Hill(cli::hill::HillArgs),
-    /// Print the paper's closed forms (Eqs. 9-25): A, B, A_rel, l_M,max, c_h0, and steady curves as CSV.
+    /// Print the paper's closed forms (Eqs. 9-25) for a scenario's muscle or the flags': A, B, A_rel, l_M,max, c_h0, and steady curves as CSV.
     #[command(
-        after_help = "Examples:\n  sedof analytic\n  sedof analytic --kappa 0.09 --d-pde-max 2200 --json\n  sedof analytic --r-pde 0.01 --csv curves.csv\n\nExit codes:\n  0    done\n  1    the CSV could not be written\n  2    invalid parameter"
+        after_help = "Examples:\n  sedof analytic\n  sedof analytic scenarios/isotonic-clamp.json --json\n  sedof analytic --kappa 0.09 --d-pde-max 2200 --json\n  sedof analytic --r-pde 0.01 --csv curves.csv\n\nExit codes:\n  0    done\n  1    the CSV could not be written\n  2    invalid parameter or scenario"
     )]
     Analytic(cli::analytic::AnalyticArgs),
     /// Run the validation suite: paper numbers, steady states of both closures, bidirectionality, energy balance, integrator agreement.

@@ -1,13 +1,23 @@
-//! `sedof analytic`: the paper's closed forms without a simulation — Hill's `A` and `B`
-//! (Eqs. 13-14), `A_rel`, `l_M,max` (Eq. 15), the maintenance heat coefficient `c_h0`
-//! (Eq. 25 by default, `A_rel²`), and the steady curves of velocity (Eq. 11), enthalpy
-//! rate (Eq. 20) and efficiency (Eq. 21) against force. Defaults: the median piglet
-//! muscle of the paper's Section 3.1 (30 N, kappa 0.2, 1000 N·s/m, R_PDE 0).
+//! `sedof analytic [SCEN]`: the paper's closed forms without a simulation — Hill's `A`
+//! and `B` (Eqs. 13-14), `A_rel`, `l_M,max` (Eq. 15), the maintenance heat coefficient
+//! `c_h0` (Eqs. 23-25, see [`default_c_h0`]), and the steady curves of velocity (Eq. 11),
+//! enthalpy rate (Eq. 20) and efficiency (Eq. 21) against force.
+//!
+//! With a scenario file the muscle is the scenario's, at the operating point `sedof hill`
+//! sweeps: full activation, the isometric equilibrium at the protocol's initial length,
+//! `F_M,0 = F_AE,max · f_L(l_AE,0)`, and the closure's kappa (0 under Eq. C.1, whose
+//! steady states have `dl_SE/dt = 0`). Without one, the flags describe the muscle; their
+//! defaults are the paper's median piglet muscle of Section 3.1 under gearing (30 N,
+//! kappa 0.2, 1000 N·s/m, R_PDE 0).
 
+use super::load;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
 use sedof_core::analytic::HillParams;
+use sedof_core::model::{default_c_h0, Closure};
+use sedof_core::scenario::Scenario;
+use sedof_hill::sweep::Setup;
 use sedof_output::atomic::AtomicFile;
 use serde_json::json;
 use std::io::Write;
@@ -16,26 +26,32 @@ use std::path::PathBuf;
 /// Arguments of `sedof analytic`.
 #[derive(Debug, Args)]
 pub struct AnalyticArgs {
-    /// Gearing ratio kappa in [0, 1).
-    #[arg(long, default_value_t = 0.2)]
-    pub kappa: f64,
-    /// F_AE,max in N (> 0).
-    #[arg(long, default_value_t = 30.0, value_name = "N")]
-    pub f_ae_max: f64,
-    /// D_PDE,max in N·s/m (> 0).
-    #[arg(long, default_value_t = 1000.0, value_name = "N*s/m")]
-    pub d_pde_max: f64,
-    /// R_PDE in [0, 1).
-    #[arg(long, default_value_t = 0.0)]
-    pub r_pde: f64,
+    /// Scenario file whose muscle is evaluated (instead of the muscle flags below).
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario field by its dotted path (as in `sedof run`). Repeatable.
+    #[arg(long = "set", value_name = "PATH=VALUE", requires = "scenario")]
+    pub sets: Vec<String>,
+    /// Gearing ratio kappa in [0, 1) [default: 0.2].
+    #[arg(long, conflicts_with = "scenario")]
+    pub kappa: Option<f64>,
+    /// F_AE,max in N (> 0) [default: 30].
+    #[arg(long, value_name = "N", conflicts_with = "scenario")]
+    pub f_ae_max: Option<f64>,
+    /// D_PDE,max in N·s/m (> 0) [default: 1000].
+    #[arg(long, value_name = "N*s/m", conflicts_with = "scenario")]
+    pub d_pde_max: Option<f64>,
+    /// R_PDE in [0, 1) [default: 0].
+    #[arg(long, conflicts_with = "scenario")]
+    pub r_pde: Option<f64>,
     /// Isometric force F_M,0 in N (> 0; default F_AE,max, i.e. full activation at the
     /// plateau).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", conflicts_with = "scenario")]
     pub f_m0: Option<f64>,
-    /// Maintenance heat coefficient c_h0 (>= 0; default A_rel², Eq. 25).
+    /// Maintenance heat coefficient c_h0 (>= 0; default: the scenario's `muscle.c_h0`, else
+    /// (kappa/(1-kappa))² for kappa > 0 and (R/(1-R))² at kappa = 0, Eqs. 23-25).
     #[arg(long)]
     pub c_h0: Option<f64>,
-    /// Print JSON (keys a, b, a_rel, v_max, c_h0, ...) instead of text.
+    /// Print JSON (keys closure, a, b, a_rel, v_max, c_h0, ...) instead of text.
     #[arg(long)]
     pub json: bool,
     /// Write the steady curves against force (0 to F_M,0, 101 rows) as CSV.
@@ -43,30 +59,120 @@ pub struct AnalyticArgs {
     pub csv: Option<PathBuf>,
 }
 
+/// The muscle the closed forms are evaluated for.
+struct Subject {
+    p: HillParams,
+    closure: Closure,
+    f_m0: f64,
+    /// `c_h0` the muscle itself uses (scenario value or default).
+    c_h0: f64,
+    /// Where `c_h0` comes from, in words.
+    c_h0_source: &'static str,
+    /// Scenario name, when there is one.
+    scenario: Option<String>,
+}
+
 /// Runs `sedof analytic`.
 pub fn run(args: &AnalyticArgs) -> CliResult {
-    let f_m0 = args.f_m0.unwrap_or(args.f_ae_max);
+    let mut s = match &args.scenario {
+        Some(path) => from_scenario(path, &args.sets)?,
+        None => from_flags(args)?,
+    };
+    if let Some(c) = args.c_h0 {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(CliError::invalid(anyhow!("--c-h0 = {c}: must be >= 0")));
+        }
+        s.c_h0 = c;
+        s.c_h0_source = "given";
+    }
+    let (p, f_m0, c_h0) = (&s.p, s.f_m0, s.c_h0);
+    let h0 = p.maintenance_heat(c_h0, f_m0);
+    if let Some(path) = &args.csv {
+        write_csv(path, p, f_m0, c_h0).map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", path.display())))?;
+    }
+    let closure = closure_name(s.closure);
+    if args.json {
+        let doc = json!({
+            "scenario": s.scenario,
+            "closure": closure,
+            "inputs": {"kappa": p.kappa, "f_ae_max": p.f_ae_max, "d_pde_max": p.d_pde_max, "r_pde": p.r_pde, "f_m0": f_m0},
+            "a": p.a(f_m0), "b": p.b(), "a_rel": p.a_rel(f_m0), "v_max": p.v_max(f_m0), "c_h0": c_h0,
+            "c_h0_source": s.c_h0_source,
+            "maintenance_heat": h0, "kappa_d_pde_max": p.kappa * p.d_pde_max,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
+    } else {
+        if let Some(name) = &s.scenario {
+            println!("Scenario {name}: {closure} closure at full activation and its operating length");
+        }
+        println!(
+            "Closed forms ({closure}, kappa = {}, F_AE,max = {} N, D_PDE,max = {} N*s/m, R_PDE = {}, F_M,0 = {} N)",
+            p.kappa, p.f_ae_max, p.d_pde_max, p.r_pde, f_m0
+        );
+        println!("  A        = {:.6} N      (Eq. 13)", p.a(f_m0));
+        println!("  B        = {:.6} m/s    (Eq. 14)", p.b());
+        println!("  A_rel    = {:.6}", p.a_rel(f_m0));
+        println!("  l_M,max  = {:.6} m/s    (Eq. 15)", p.v_max(f_m0));
+        println!("  c_h0     = {:.6}        ({})", c_h0, s.c_h0_source);
+        println!("  h_0      = {:.6} W      (Eq. 22)", h0);
+    }
+    Ok(code::OK)
+}
+
+fn closure_name(c: Closure) -> &'static str {
+    match c {
+        Closure::Equilibrium => "equilibrium",
+        Closure::Gearing { .. } => "gearing",
+    }
+}
+
+fn default_source(closure: Closure) -> &'static str {
+    match closure {
+        Closure::Gearing { kappa } if kappa > 0.0 => "default (kappa/(1-kappa))², Eqs. 23-25",
+        _ => "default (R_PDE/(1-R_PDE))², A_rel² at kappa = 0",
+    }
+}
+
+fn from_scenario(path: &std::path::Path, sets: &[String]) -> CliResult<Subject> {
+    let (value, _) = load::read_value(path, sets)?;
+    let scenario = Scenario::from_value(&value).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
+    // The same operating point as `sedof hill`, so that both report one A_rel, l_M,max.
+    let setup = Setup::new(&scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
+    let m = &scenario.muscle;
+    if setup.predicted.kappa == 0.0 && setup.predicted.r_pde == 0.0 {
+        return Err(CliError::invalid(anyhow!(
+            "{}: muscle.r_pde = 0 with kappa = 0: A = 0 (Eq. 13) and l_M,max is infinite",
+            path.display()
+        )));
+    }
+    Ok(Subject {
+        p: setup.predicted,
+        closure: m.closure,
+        f_m0: setup.f_m0,
+        c_h0: m.c_h0(),
+        c_h0_source: if m.c_h0.is_some() { "scenario muscle.c_h0" } else { default_source(m.closure) },
+        scenario: Some(scenario.name.clone()),
+    })
+}
+
+fn from_flags(args: &AnalyticArgs) -> CliResult<Subject> {
+    let kappa = args.kappa.unwrap_or(0.2);
+    let f_ae_max = args.f_ae_max.unwrap_or(30.0);
+    let d_pde_max = args.d_pde_max.unwrap_or(1000.0);
+    let r_pde = args.r_pde.unwrap_or(0.0);
+    let f_m0 = args.f_m0.unwrap_or(f_ae_max);
     let mut bad = Vec::new();
     let mut need = |ok: bool, msg: String| {
         if !ok {
             bad.push(msg);
         }
     };
-    need(
-        args.kappa.is_finite() && (0.0..1.0).contains(&args.kappa),
-        format!("--kappa = {}: must be in [0, 1)", args.kappa),
-    );
-    need(args.f_ae_max.is_finite() && args.f_ae_max > 0.0, format!("--f-ae-max = {}: must be > 0", args.f_ae_max));
-    need(args.d_pde_max.is_finite() && args.d_pde_max > 0.0, format!("--d-pde-max = {}: must be > 0", args.d_pde_max));
-    need(
-        args.r_pde.is_finite() && (0.0..1.0).contains(&args.r_pde),
-        format!("--r-pde = {}: must be in [0, 1)", args.r_pde),
-    );
+    need(kappa.is_finite() && (0.0..1.0).contains(&kappa), format!("--kappa = {kappa}: must be in [0, 1)"));
+    need(f_ae_max.is_finite() && f_ae_max > 0.0, format!("--f-ae-max = {f_ae_max}: must be > 0"));
+    need(d_pde_max.is_finite() && d_pde_max > 0.0, format!("--d-pde-max = {d_pde_max}: must be > 0"));
+    need(r_pde.is_finite() && (0.0..1.0).contains(&r_pde), format!("--r-pde = {r_pde}: must be in [0, 1)"));
     need(f_m0.is_finite() && f_m0 > 0.0, format!("--f-m0 = {f_m0}: must be > 0"));
-    if let Some(c) = args.c_h0 {
-        need(c.is_finite() && c >= 0.0, format!("--c-h0 = {c}: must be >= 0"));
-    }
-    if bad.is_empty() && args.kappa == 0.0 && args.r_pde == 0.0 {
+    if bad.is_empty() && kappa == 0.0 && r_pde == 0.0 {
         bad.push(
             "--kappa = 0 with --r-pde = 0: A = 0 (Eq. 13) and l_M,max is infinite; give kappa > 0 or r_pde > 0".into(),
         );
@@ -74,32 +180,16 @@ pub fn run(args: &AnalyticArgs) -> CliResult {
     if !bad.is_empty() {
         return Err(CliError::invalid(anyhow!("{}", bad.join("\n"))));
     }
-    let p = HillParams { f_ae_max: args.f_ae_max, d_pde_max: args.d_pde_max, r_pde: args.r_pde, kappa: args.kappa };
-    let c_h0 = args.c_h0.unwrap_or_else(|| p.c_h0(f_m0));
-    let h0 = p.maintenance_heat(c_h0, f_m0);
-    if let Some(path) = &args.csv {
-        write_csv(path, &p, f_m0, c_h0).map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", path.display())))?;
-    }
-    if args.json {
-        let doc = json!({
-            "inputs": {"kappa": p.kappa, "f_ae_max": p.f_ae_max, "d_pde_max": p.d_pde_max, "r_pde": p.r_pde, "f_m0": f_m0},
-            "a": p.a(f_m0), "b": p.b(), "a_rel": p.a_rel(f_m0), "v_max": p.v_max(f_m0), "c_h0": c_h0,
-            "maintenance_heat": h0, "kappa_d_pde_max": p.kappa * p.d_pde_max,
-        });
-        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
-    } else {
-        println!(
-            "Closed forms (kappa = {}, F_AE,max = {} N, D_PDE,max = {} N*s/m, R_PDE = {}, F_M,0 = {} N)",
-            p.kappa, p.f_ae_max, p.d_pde_max, p.r_pde, f_m0
-        );
-        println!("  A        = {:.6} N      (Eq. 13)", p.a(f_m0));
-        println!("  B        = {:.6} m/s    (Eq. 14)", p.b());
-        println!("  A_rel    = {:.6}", p.a_rel(f_m0));
-        println!("  l_M,max  = {:.6} m/s    (Eq. 15)", p.v_max(f_m0));
-        println!("  c_h0     = {:.6}        ({})", c_h0, if args.c_h0.is_some() { "given" } else { "A_rel², Eq. 25" });
-        println!("  h_0      = {:.6} W      (Eq. 22)", h0);
-    }
-    Ok(code::OK)
+    // The flags describe a geared muscle; at kappa = 0 its steady states are C.1's.
+    let closure = Closure::Gearing { kappa };
+    Ok(Subject {
+        p: HillParams { f_ae_max, d_pde_max, r_pde, kappa },
+        closure,
+        f_m0,
+        c_h0: default_c_h0(closure, r_pde),
+        c_h0_source: default_source(closure),
+        scenario: None,
+    })
 }
 
 fn write_csv(path: &std::path::Path, p: &HillParams, f_m0: f64, c_h0: f64) -> std::io::Result<()> {

@@ -32,6 +32,7 @@ pub mod fig3;
 pub mod fig4;
 pub mod fig5;
 pub mod models;
+pub mod reasons;
 pub mod section33;
 pub mod timedomain;
 
@@ -125,21 +126,33 @@ impl Check {
     pub fn deviation(&self) -> Option<f64> {
         self.paper.map(|p| (self.tool - p) / p)
     }
+
+    /// Why the tool differs from the paper, when it differs by more than
+    /// [`reasons::NOTE_ABOVE`] and a reason is on record.
+    pub fn reason(&self) -> Option<&'static str> {
+        self.deviation().filter(|d| d.abs() > reasons::NOTE_ABOVE).and_then(|_| reasons::reason(self.key))
+    }
 }
 
 impl fmt::Display for Check {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let unit = if self.unit == "1" { String::new() } else { format!(" {}", self.unit) };
         match (self.paper, self.deviation()) {
-            (Some(p), Some(d)) => write!(
-                f,
-                "{:<28} tool {:>12}{unit}   paper {:>8}{unit}   ({:+.1} %)   {}",
-                self.key,
-                shown(self.tool),
-                format!("{p}"),
-                100.0 * d,
-                self.what
-            ),
+            (Some(p), Some(d)) => {
+                write!(
+                    f,
+                    "{:<28} tool {:>12}{unit}   paper {:>8}{unit}   ({:+.1} %)   {}",
+                    self.key,
+                    shown(self.tool),
+                    format!("{p}"),
+                    100.0 * d,
+                    self.what
+                )?;
+                match self.reason() {
+                    Some(r) => write!(f, "; why: {r}"),
+                    None => Ok(()),
+                }
+            }
             _ => write!(f, "{:<28} tool {:>12}{unit}   {}", self.key, shown(self.tool), self.what),
         }
     }

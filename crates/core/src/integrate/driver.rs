@@ -2,7 +2,7 @@
 
 use super::{explicit, implicit, Control, Report, RunError, Sink, StateReport, Stats, StepRecord};
 use crate::model::activation::{ActivationDynamics, Drive};
-use crate::problem::{EventTotals, Phase, Problem, Sample};
+use crate::problem::{EventTotals, Impossible, Phase, Problem, Sample, Snapshot};
 use crate::scenario::{grid_count, Method};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -208,9 +208,9 @@ impl<'a> Driver<'a> {
             // A step can overshoot far past l_AE = 0 or l_M = 0 (a force clamp moves the
             // AE at constant speed, so the explicit method takes long steps): locate the
             // crossing on the step's interpolant, keep the samples before it, and report
-            // the time and state where the length actually reached zero.
+            // the time and state where the quantity actually left its range.
             return match e {
-                RunError::LengthCollapse { .. } => Err(self.collapse_in_step(ph, t_prev, t, y.len(), interp)),
+                e @ RunError::ImpossibleState { .. } => Err(self.impossible_in_step(ph, t_prev, t, y.len(), interp, e)),
                 e => Err(e),
             };
         }
@@ -240,22 +240,22 @@ impl<'a> Driver<'a> {
         self.check_budgets(ph, t, y)
     }
 
-    /// Bisects the interpolant of a step from `t_prev` (lengths > 0) to `t` (a length
-    /// <= 0) for the first time a length reaches zero, emits the grid points before it
-    /// and returns the collapse at that time.
-    fn collapse_in_step(
+    /// Bisects the interpolant of a step from `t_prev` (a possible state) to `t` (an
+    /// impossible one, see [`Problem::impossible`]) for the first impossible time, emits
+    /// the grid points before it and returns the failure at that time.
+    fn impossible_in_step(
         &mut self,
         ph: &Phase,
         t_prev: f64,
         t: f64,
         n: usize,
         interp: &mut dyn FnMut(f64, &mut [f64]),
+        at_step_end: RunError,
     ) -> RunError {
         let mut buf = vec![0.0; n];
-        let mut positive = |tau: f64, buf: &mut Vec<f64>, p: &Problem| {
+        let mut possible = |tau: f64, buf: &mut Vec<f64>, p: &Problem| {
             interp(tau, buf);
-            let s = p.snapshot(ph, tau, buf);
-            s.l_ae > 0.0 && s.l_m > 0.0
+            p.impossible(&p.snapshot(ph, tau, buf)).is_none()
         };
         let (mut lo, mut hi) = (t_prev, t);
         for _ in 0..200 {
@@ -263,7 +263,7 @@ impl<'a> Driver<'a> {
             if mid <= lo || mid >= hi {
                 break;
             }
-            if positive(mid, &mut buf, self.p) {
+            if possible(mid, &mut buf, self.p) {
                 lo = mid;
             } else {
                 hi = mid;
@@ -282,8 +282,12 @@ impl<'a> Driver<'a> {
         self.last_y.clone_from(&buf);
         interp(hi, &mut buf);
         let s = self.p.snapshot(ph, hi, &buf);
-        let which = if s.l_ae <= 0.0 { "l_AE" } else { "l_M" };
-        RunError::LengthCollapse { which, t: hi, state: StateReport::from(&s) }
+        // The interpolant at the step end is the accepted state, impossible by
+        // construction; should it disagree, the step end's own failure is reported.
+        match self.p.impossible(&s) {
+            Some(i) => impossible_error(i, &s, hi),
+            None => at_step_end,
+        }
     }
 
     /// Checks an accepted state and remembers it.
@@ -293,11 +297,8 @@ impl<'a> Driver<'a> {
         if !y.iter().all(|v| v.is_finite()) || !s.f_m.is_finite() || !s.v_m.is_finite() {
             return Err(RunError::NonFinite { t, state });
         }
-        if s.l_ae <= 0.0 {
-            return Err(RunError::LengthCollapse { which: "l_AE", t, state });
-        }
-        if s.l_m <= 0.0 {
-            return Err(RunError::LengthCollapse { which: "l_M", t, state });
+        if let Some(i) = self.p.impossible(&s) {
+            return Err(impossible_error(i, &s, t));
         }
         if let Drive::Excited { dynamics: ActivationDynamics::Hatze(h), .. } = &self.p.drive {
             if h.rho(s.l_ae).is_none() {
@@ -357,4 +358,10 @@ impl<'a> Driver<'a> {
             }
         }
     }
+}
+
+/// The failure for the impossible quantity `i` of snapshot `s` at `t`.
+fn impossible_error(i: Impossible, s: &Snapshot, t: f64) -> RunError {
+    let state = StateReport::from(s);
+    RunError::ImpossibleState { symbol: i.symbol, t, value: i.value, unit: i.unit, cause: i.cause, state }
 }

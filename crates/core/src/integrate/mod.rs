@@ -161,13 +161,20 @@ pub enum RunError {
         /// State.
         state: StateReport,
     },
-    /// A length reached zero.
-    #[error("{which} reached zero at t = {t:.9} s; state: {state}")]
-    LengthCollapse {
-        /// `l_AE` or `l_M`.
-        which: &'static str,
-        /// Time in s.
+    /// A state the model cannot represent (`docs/model.md`, "Impossible states"):
+    /// `l_SE < 0`, `l_AE <= 0`, `l_M <= 0`, or a pushing muscle `F_M < 0`.
+    #[error("{symbol} = {value:.6e} {unit} at t = {t:.9} s: {cause}; state: {state}")]
+    ImpossibleState {
+        /// `l_SE`, `l_AE`, `l_M` or `F_M`.
+        symbol: &'static str,
+        /// Time in s (the first time it happened, to the bisection's resolution).
         t: f64,
+        /// The offending value (m or N).
+        value: f64,
+        /// Unit of `value`.
+        unit: &'static str,
+        /// The likely cause and a remedy.
+        cause: String,
         /// State.
         state: StateReport,
     },
@@ -237,7 +244,7 @@ impl RunError {
     pub fn time(&self) -> Option<f64> {
         match self {
             RunError::StepSizeUnderflow { t, .. }
-            | RunError::LengthCollapse { t, .. }
+            | RunError::ImpossibleState { t, .. }
             | RunError::NonFinite { t, .. }
             | RunError::HatzeRange { t, .. }
             | RunError::StepBudget { t, .. }
@@ -252,7 +259,9 @@ impl RunError {
     pub fn kind(&self) -> &'static str {
         match self {
             RunError::StepSizeUnderflow { .. } => "step_size_underflow",
-            RunError::LengthCollapse { .. } => "length_collapse",
+            RunError::ImpossibleState { symbol: "l_AE" | "l_M", .. } => "length_collapse",
+            RunError::ImpossibleState { symbol: "l_SE", .. } => "negative_se_length",
+            RunError::ImpossibleState { .. } => "pushing_force",
             RunError::NonFinite { .. } => "non_finite_state",
             RunError::HatzeRange { .. } => "hatze_range",
             RunError::StepBudget { .. } => "step_budget",

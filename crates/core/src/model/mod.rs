@@ -51,7 +51,8 @@ pub struct Muscle {
     pub closure: Closure,
     /// Optional serial damping element (equilibrium closure only).
     pub serial_damping: Option<SerialDamper>,
-    /// Maintenance heat coefficient `c_h0` of Eq. (22); `None` means `A_rel²` (Eq. 25).
+    /// Maintenance heat coefficient `c_h0` of Eq. (22); `None` means the default of
+    /// [`Muscle::c_h0`].
     pub c_h0: Option<f64>,
 }
 
@@ -72,12 +73,27 @@ impl Muscle {
         }
     }
 
-    /// Maintenance-heat coefficient in use: the configured one or `A_rel²` (Eq. 25) of
-    /// the closure at full activation.
+    /// Maintenance-heat coefficient in use: the configured one or the default
+    /// [`default_c_h0`] of the closure.
     pub fn c_h0(&self) -> f64 {
-        self.c_h0.unwrap_or_else(|| {
-            let a_rel = self.hill().a_rel(self.f_ae_max);
-            a_rel * a_rel
-        })
+        self.c_h0.unwrap_or_else(|| default_c_h0(self.closure, self.pde.r))
     }
+}
+
+/// The paper's default maintenance-heat coefficient (Eqs. 23-25): `c_h0 = A_rel²` with
+/// `A_rel` taken from the one parameter that sets the curvature of the closure.
+///
+/// * Gearing, `kappa > 0`: `(kappa / (1 - kappa))²`, Eq. (25)'s `A_rel²` at `R_PDE = 0`
+///   (0.0625 for the median piglet's `kappa = 0.2`, whatever its `R_PDE`). `R_PDE` still
+///   enters `h_0` through `l_M,max` (Eq. 15), so `h_0 = c_h0 · F_M,0 · l_M,max` is the
+///   paper's 0.2704 W for `gearing-median-piglet.json`.
+/// * Equilibrium (C.1), and gearing at `kappa = 0`, whose steady states are the same:
+///   `(R_PDE / (1 - R_PDE))²`, because there `A_rel = R_PDE / (1 - R_PDE)` (Eq. 13 at
+///   `kappa = 0`) and `R_PDE` is the curvature (0.0625 for `R_PDE = 0.2`).
+pub fn default_c_h0(closure: Closure, r_pde: f64) -> f64 {
+    let a_rel = match closure {
+        Closure::Gearing { kappa } if kappa > 0.0 => kappa / (1.0 - kappa),
+        _ => r_pde / (1.0 - r_pde),
+    };
+    a_rel * a_rel
 }

@@ -8,10 +8,12 @@
 
 mod eval;
 mod layout;
+mod limits;
 mod sample;
 
 pub use eval::Snapshot;
 pub use layout::{Layout, MechKind, MAX_STATES};
+pub use limits::Impossible;
 pub use sample::{EventTotals, Sample};
 
 use crate::analytic::HillParams;

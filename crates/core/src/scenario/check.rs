@@ -5,7 +5,7 @@ use super::read::{join, number, pairs, show, Issues, Obj, Rule};
 use super::{Initial, Method, OutputOptions, Protocol, Scenario, SolverOptions};
 use crate::analytic::HillParams;
 use crate::laws::{
-    Bell, BellLimb, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper, SerialDamper,
+    Bell, BellLimb, ForceLength, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper, SerialDamper,
     SerialLaw, Table, ToeLinear,
 };
 use crate::model::activation::{ActivationDynamics, Drive, Hatze, Signal};
@@ -679,7 +679,66 @@ fn cross_checks(m: &Muscle, p: &Protocol, is: &mut Issues, warnings: &mut Vec<St
             }
         }
     }
+    if let Closure::Gearing { .. } = m.closure {
+        gearing_shortening(m, p, &hill, is);
+    }
     let _ = join;
+}
+
+/// Under gearing, Eq. (9) at a shortening speed beyond `l_M,max` (Eq. 15) gives
+/// `F_M < 0`, a pushing muscle. `l_M,max` grows with `F_M,0`, so a prescribed constant
+/// velocity beyond `l_M,max` at the largest isometric force the law allows (`q = 1`,
+/// largest `f_L` over the lengths the protocol reaches) pushes during the whole ramp:
+/// refused here. Slower ramps can still push when `q` or `f_L` falls; the driver stops
+/// those (`l_M,max` then depends on the state).
+fn gearing_shortening(m: &Muscle, p: &Protocol, hill: &HillParams, is: &mut Issues) {
+    let ramps: Vec<(f64, String)> = match p {
+        Protocol::Isovelocity { velocity, .. } => vec![(*velocity, "protocol.velocity".to_string())],
+        Protocol::LengthTable { points } => points
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| ((w[1].1 - w[0].1) / (w[1].0 - w[0].0), format!("protocol.points.{}", i + 1)))
+            .collect(),
+        _ => Vec::new(),
+    };
+    let Some((v, path)) = ramps.into_iter().min_by(|a, b| a.0.total_cmp(&b.0)) else { return };
+    let Some(f_l_max) = largest_f_l(&m.force_length, p) else { return };
+    let f_m0 = m.f_ae_max * f_l_max;
+    if v >= 0.0 || f_m0 <= 0.0 {
+        return;
+    }
+    let v_max = hill.v_max(f_m0);
+    if -v > v_max {
+        is.push(
+            &path,
+            v,
+            format!(
+                "shortens at {} m/s, faster than l_M,max = {v_max:.6} m/s (Eq. 15) of the gearing closure even at \
+                 full activation (F_M,0 = {f_m0} N); there Eq. (9) gives F_M < 0, a pushing muscle",
+                -v
+            ),
+        );
+    }
+}
+
+/// The largest `f_L` the law can give over the AE lengths the protocol allows (AE no
+/// longer than the longest muscle length); `None` for a custom law.
+fn largest_f_l(law: &ForceLengthLaw, p: &Protocol) -> Option<f64> {
+    let longest = match p {
+        Protocol::Isovelocity { length, start, velocity, stop } => {
+            let end = stop.map_or(*length, |s| length + velocity * (s - start));
+            length.max(end)
+        }
+        Protocol::LengthTable { points } => points.iter().map(|q| q.1).fold(0.0, f64::max),
+        _ => p.initial_length(),
+    };
+    match law {
+        ForceLengthLaw::Plateau | ForceLengthLaw::Bell(_) => Some(1.0),
+        ForceLengthLaw::Linear(l) => Some(l.value(0.0).max(l.value(longest))),
+        // Linear and Fritsch-Carlson cubic interpolation do not overshoot the points.
+        ForceLengthLaw::Table(t) => Some(t.ys().iter().copied().fold(0.0, f64::max)),
+        ForceLengthLaw::Custom(_) => None,
+    }
 }
 
 fn initial(v: &Value, is: &mut Issues) -> Option<Initial> {
