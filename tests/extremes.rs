@@ -88,7 +88,7 @@ fn se_stiffness_from_1e2_to_1e9() {
         if !expect_ok {
             // l_AE = 0 when the SE spans the whole muscle, F = k · (0.06 - 0.01) = 5 N,
             // reached at t(5 N) of the closed form below.
-            let Err(RunError::LengthCollapse { which: "l_AE", t, .. }) = r.outcome else { panic!("{line}") };
+            let Err(RunError::ImpossibleState { symbol: "l_AE", t, .. }) = r.outcome else { panic!("{line}") };
             let t_expected = 0.005 + 1000.0 / k * ((30.0f64 / 25.0).ln() - 0.99 * 5.0 / 30.0);
             assert!((t - t_expected).abs() < 1e-6, "{line}: collapse at {t} s, closed form {t_expected} s");
         }
@@ -140,7 +140,7 @@ fn r_pde_down_to_1e_6() {
         eprintln!("{line} ({wall:.2} s)");
         match &r.outcome {
             Ok(()) => {}
-            Err(RunError::LengthCollapse { which: "l_AE", t, state }) => {
+            Err(RunError::ImpossibleState { symbol: "l_AE", t, state, .. }) => {
                 // Under a force clamp on the plateau the AE moves at the constant speed
                 // v = (F - F_AE) / d_PDE(F) (C.1 with l_SE fixed by the clamp), from the
                 // isometric l_AE = l_M - (slack + F_AE / k_SE): the collapse time is exact.

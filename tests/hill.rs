@@ -2,9 +2,9 @@
 
 use crate::common::*;
 
-/// Eq. (13)-(14) at kappa = 0 for the shipped clamp muscle (30 N, 1000 N·s/m, R 0.01).
-const A_KAPPA0: f64 = 0.01 / 0.99 * 30.0;
-const B_KAPPA0: f64 = 30.0 / (1000.0 * 0.99);
+/// Eq. (13)-(14) at kappa = 0 for the shipped clamp muscle (30 N, 1000 N·s/m, R 0.2).
+const A_KAPPA0: f64 = 0.2 / 0.8 * 30.0;
+const B_KAPPA0: f64 = 30.0 / (1000.0 * 0.8);
 
 #[test]
 fn hill_json_and_outputs() {

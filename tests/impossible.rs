@@ -130,3 +130,22 @@ fn plateau_collapse_names_the_missing_end_stop() {
     assert!(err.contains("l_AE = ") && err.contains("plateau force-length law has no end stop"), "{err}");
     assert!(err.contains("`bell`"), "{err}");
 }
+
+/// A slack SE is physical (force 0), but a serial damper parallel to it would push: the
+/// shipped 500 g quick release with a small serial damper stops naming F_M, while the
+/// undamped run goes slack for 11 ms and completes.
+#[test]
+fn a_pushing_serial_damper_stops_naming_f_m() {
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(scenario("quick-release.json")).unwrap()).unwrap();
+    let undamped = run_samples(&v);
+    let slack = undamped.iter().filter(|s| s.s.t > 0.2 && s.s.f_m == 0.0).count();
+    assert!(slack > 50, "the SE is slack after the release ({slack} samples at F_M = 0)");
+    v["muscle"]["serial_damping"] = json!({"d_se_max": 0.1, "r_se": 0.01});
+    let (r, sink) = run(&v);
+    let Err(RunError::ImpossibleState { symbol: "F_M", t, value, ref cause, .. }) = r.outcome else {
+        panic!("expected F_M to stop the run, got {:?}", r.outcome)
+    };
+    assert!(value < 0.0 && t > 0.2 && t < 0.21, "F_M = {value} at {t}");
+    assert!(cause.contains("serial damper"), "{cause}");
+    assert!(sink.samples.iter().all(|s| s.s.f_m >= 0.0));
+}

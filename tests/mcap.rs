@@ -192,16 +192,16 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
     assert_eq!(resolved, serde_json::from_slice::<Value>(&text).unwrap());
     let m = &r.metadata["model"];
     // Eqs. 13-15 at kappa = 0 (equilibrium closure), F_M,0 = F_AE,max = 30 N,
-    // D_PDE,max = 1000 N s/m, R_PDE = 0.01, written out independently of the core.
-    let (f, d, rr) = (30.0, 1000.0, 0.01);
+    // D_PDE,max = 1000 N s/m, R_PDE = 0.2, written out independently of the core.
+    let (f, d, rr) = (30.0, 1000.0, 0.2);
     let a = rr / (1.0 - rr) * f;
     let b = f / (d * (1.0 - rr));
     assert_eq!(m["closure"], "equilibrium");
     assert_eq!(f64_of(m, "kappa"), 0.0);
     assert!((f64_of(m, "hill_a") - a).abs() <= 1e-12 * a);
     assert!((f64_of(m, "hill_b") - b).abs() <= 1e-12 * b);
-    assert!((f64_of(m, "v_max") - b / a * f).abs() <= 1e-12 * 3.0);
-    assert!((f64_of(m, "v_max") - 3.0).abs() < 1e-9, "l_M,max = B/A F_M,0 = 3 m/s for these parameters");
+    assert!((f64_of(m, "v_max") - b / a * f).abs() <= 1e-12 * 0.15);
+    assert!((f64_of(m, "v_max") - 0.15).abs() < 1e-12, "l_M,max = B/A F_M,0 = 0.15 m/s for these parameters");
     let run = &r.metadata["run"];
     assert_eq!(run["status"], "completed");
     assert_eq!(run["sedof_version"], env!("CARGO_PKG_VERSION"));

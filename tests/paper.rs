@@ -428,3 +428,31 @@ fn committed_docs_paper_files_are_what_sedof_paper_all_writes() {
         );
     }
 }
+
+/// Every row of `sedof paper` that deviates from the paper by more than 1 % says why on
+/// its own line (issue 14), and rows within 1 % carry no note.
+#[test]
+fn every_row_beyond_one_percent_carries_its_reason() {
+    let figures = [fig2::figure().unwrap(), fig3::figure(), fig4::figure(), fig5::figure()];
+    let mut noted = 0;
+    for fig in &figures {
+        for c in &fig.checks {
+            let line = c.to_string();
+            match c.deviation() {
+                Some(d) if d.abs() > sedof_paper::reasons::NOTE_ABOVE => {
+                    assert!(c.reason().is_some(), "{}: {:+.1} % without a reason", c.key, 100.0 * d);
+                    assert!(line.contains("; why: ") && line.contains("docs/paper.md"), "{line}");
+                    noted += 1;
+                }
+                _ => assert!(!line.contains("why:"), "{line}"),
+            }
+        }
+    }
+    assert!(noted >= 10, "{noted} rows noted");
+    let dir = tempfile::tempdir().unwrap();
+    let o = sedof(dir.path(), &["paper", "fig5", "-o", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let row = out.lines().find(|l| l.contains("s33.k009.se_share_ae ")).unwrap();
+    assert!(row.contains("(+12.1 %)") && row.contains("drops the 1 - kappa"), "{row}");
+}

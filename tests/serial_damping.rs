@@ -48,6 +48,12 @@ fn vanishing_serial_damping_reproduces_eq_c1_runs() {
     for name in ["isometric-tetanus.json", "isovelocity-ramp.json", "quick-release.json"] {
         let mut base = shipped(name);
         base["output"] = json!({"rate": 2000});
+        if name == "quick-release.json" {
+            // The shipped 500 g is thrown by the SE recoil faster than the AE can follow:
+            // the SE goes slack for 11 ms, where any serial damper would push (a stop,
+            // tests/impossible.rs). 1 kg keeps the SE taut, so the limit is regular.
+            base["protocol"]["mass"] = json!(1.0);
+        }
         let undamped = run_samples(&base);
         let f_max = base["muscle"]["f_ae_max"].as_f64().unwrap();
         let mut errs = Vec::new();

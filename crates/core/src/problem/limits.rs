@@ -117,8 +117,11 @@ impl Problem {
                 s.f_m0
             ),
             Closure::Equilibrium => format!(
-                "the serial damper pushes: the SE shortens at {:.4e} m/s, faster than its elastic force \
-                 F_SE = {:.6} N can be relieved through d_SE = {:.4} N*s/m; shorten the muscle more slowly",
+                "the serial damper pushes: the SE shortens at {:.4e} m/s while its elastic force is only \
+                 F_SE = {:.6} N (d_SE = {:.4} N*s/m), because the outer end moves toward the AE faster than \
+                 the AE can follow (a load thrown by the SE recoil, or a fast ramp); a slack SE carries no force, \
+                 but the damper beside it would push, which no tendon does; use a heavier load, a slower \
+                 ramp, or no serial damping",
                 -s.v_se, s.f_se, s.d_se
             ),
         }

@@ -229,7 +229,7 @@ fn muscle() -> Value {
                 }),
                 &["d_se_max", "r_se"],
             ),
-            "c_h0": non_negative("Maintenance-heat coefficient c_h0 of Eq. (22), dimensionless; default A_rel² (Eq. 25) of the closure at full activation."),
+            "c_h0": non_negative("Maintenance-heat coefficient c_h0 of Eq. (22), dimensionless; default (kappa/(1-kappa))² under gearing (kappa > 0), (r_pde/(1-r_pde))² under the equilibrium closure (Eqs. 23-25)."),
         }),
         &["f_ae_max", "d_pde_max", "r_pde", "serial"],
     );

@@ -84,7 +84,7 @@ pub(crate) fn start_records(problem: &Problem) -> [Metadata; 2] {
         .n("hill_a_rel", hill.a_rel(f0))
         .n("v_max", hill.v_max(f0))
         .n("c_h0", muscle.c_h0())
-        .s("c_h0_source", if muscle.c_h0.is_some() { "scenario" } else { "A_rel^2 (Eq. 25)" })
+        .s("c_h0_source", if muscle.c_h0.is_some() { "scenario" } else { "default A_rel^2 of the closure's curvature parameter (Eqs. 23-25)" })
         .s(
             "equations",
             "hill_a: Eq. 13, hill_b: Eq. 14, v_max = l_M,max: Eq. 15, all at f_m0 = F_AE,max; \
