@@ -73,7 +73,7 @@ fn analytic_reads_a_scenario_and_its_maintenance_heat() {
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let i = header.iter().position(|c| *c == "h0" || c.starts_with("h0 ") || c.starts_with("h0[")).unwrap();
-    let h0: f64 = lines.last().unwrap().split(',').nth(i).unwrap().parse().unwrap();
+    let h0: f64 = lines.next_back().unwrap().split(',').nth(i).unwrap().parse().unwrap();
     assert!((h0 - f(&j, "maintenance_heat")).abs() < 1e-12, "run h0 = {h0}");
     // Under C.1 with R_PDE = 0.2: c_h0 = (R/(1-R))² = 1/16, h_0 = A · B = 0.28125 W.
     let o = sedof(dir.path(), &["analytic", scenario("isotonic-clamp.json").to_str().unwrap(), "--json"]);
@@ -91,7 +91,10 @@ fn analytic_reads_a_scenario_and_its_maintenance_heat() {
 #[test]
 fn shipped_descriptions_state_their_valid_duration_and_it_holds() {
     let dir = tempfile::tempdir().unwrap();
-    for path in all_scenarios() {
+    let records = std::fs::read_dir(root().join("scenarios/guenther2007")).unwrap().map(|e| e.unwrap().path());
+    let records: Vec<_> = records.filter(|p| p.extension().is_some_and(|e| e == "json")).collect();
+    assert_eq!(records.len(), 21);
+    for path in all_scenarios().into_iter().chain(records) {
         let v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
         let desc = v["description"].as_str().unwrap_or_default();

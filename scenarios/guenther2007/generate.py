@@ -34,7 +34,8 @@ def isometric(label):
     return {
         "name": f"isometric-{label:03d}",
         "description": f"Isometric tetanus of the piglet muscle at {label} % of L_ref = {L_REF} m "
-                       "(Guenther, Schmitt & Wank 2007): excitation 0.10-1.11 s through first-order activation dynamics.",
+                       "(Guenther, Schmitt & Wank 2007): excitation 0.10-1.11 s through first-order activation dynamics."
+                       " Valid for any duration (tested to 10 s): the bell force-length law stops the AE before zero length.",
         "duration": 1.5,
         "muscle": MUSCLE,
         "excitation": {"type": "steps", "points": [[0.0, 0.0], [0.1, 1.0], [1.11, 0.0]]},
@@ -47,7 +48,8 @@ def quickrelease(grams):
     return {
         "name": f"quickrelease-{grams}",
         "description": f"Quick release of the fully active piglet muscle at L_ref against {grams} g under gravity "
-                       "(Guenther, Schmitt & Wank 2007): isometric until 10 ms, then the mass hangs free.",
+                       "(Guenther, Schmitt & Wank 2007): isometric until 10 ms, then the mass hangs free."
+                       " Valid for any duration (tested to 10 s): the bell force-length law stops the AE before zero length.",
         "duration": 0.11,
         "muscle": MUSCLE,
         "activation": 1.0,
@@ -77,7 +79,8 @@ def concentric_doc(grams, release, duration):
         "name": f"concentric-{grams}",
         "description": f"Afterloaded concentric contraction of the piglet muscle at L_ref against {grams} g "
                        "(Guenther, Schmitt & Wank 2007): excitation on at 50 ms, the load is released when the "
-                       "isometric force reaches its weight (lift-off).",
+                       "isometric force reaches its weight (lift-off)."
+                       " Valid for any duration (tested to 10 s): the bell force-length law stops the AE before zero length.",
         "duration": duration,
         "muscle": MUSCLE,
         "excitation": {"type": "steps", "points": [[0.0, 0.0], [0.05, 1.0]]},

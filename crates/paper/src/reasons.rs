@@ -9,7 +9,9 @@ pub const NOTE_ABOVE: f64 = 0.01;
 /// The reason the tool's value for `key` differs from the paper's rounded number.
 pub fn reason(key: &str) -> Option<&'static str> {
     Some(match key {
-        "fig2.eff_dev_rel_hill1938" | "fig2.eff_dev_rel_hill1964" | "fig2.eff_dev_abs_hill1938"
+        "fig2.eff_dev_rel_hill1938"
+        | "fig2.eff_dev_rel_hill1964"
+        | "fig2.eff_dev_abs_hill1938"
         | "fig2.eff_dev_abs_hill1964" => {
             "the paper's \"about 10 %\" names neither relative nor absolute nor which Hill curve; \
              all four readings shown (docs/paper.md, Fig. 2, efficiency deviation)"

@@ -97,3 +97,27 @@ pub fn default_c_h0(closure: Closure, r_pde: f64) -> f64 {
     };
     a_rel * a_rel
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eq. (25) at R_PDE = 0 under gearing, whatever the muscle's R_PDE; A_rel² at
+    /// kappa = 0 under C.1 (issue 14: one muscle, one maintenance heat).
+    #[test]
+    fn default_c_h0_follows_the_curvature_parameter() {
+        let g = Closure::Gearing { kappa: 0.2 };
+        assert_eq!(default_c_h0(g, 0.01), 0.0625);
+        assert_eq!(default_c_h0(g, 0.3), 0.0625);
+        assert!((default_c_h0(Closure::Equilibrium, 0.2) - 0.0625).abs() < 1e-15);
+        assert!((default_c_h0(Closure::Equilibrium, 0.01) - (0.01f64 / 0.99).powi(2)).abs() < 1e-18);
+        assert_eq!(default_c_h0(Closure::Gearing { kappa: 0.0 }, 0.2), default_c_h0(Closure::Equilibrium, 0.2));
+        // The median piglet under gearing: h_0 = c_h0 F_M,0 l_M,max(R_PDE = 0.01) = 0.2704 W.
+        let p = HillParams { f_ae_max: 30.0, d_pde_max: 1000.0, r_pde: 0.01, kappa: 0.2 };
+        let h0 = p.maintenance_heat(default_c_h0(g, 0.01), 30.0);
+        assert!((h0 - 0.2704).abs() < 5e-5, "{h0}");
+        // Under C.1 at R_PDE = 0.2: 0.0625 · 30 N · 0.15 m/s.
+        let p = HillParams { r_pde: 0.2, kappa: 0.0, ..p };
+        assert!((p.maintenance_heat(default_c_h0(Closure::Equilibrium, 0.2), 30.0) - 0.28125).abs() < 1e-12);
+    }
+}

@@ -5,8 +5,8 @@ use super::read::{join, number, pairs, show, Issues, Obj, Rule};
 use super::{Initial, Method, OutputOptions, Protocol, Scenario, SolverOptions};
 use crate::analytic::HillParams;
 use crate::laws::{
-    Bell, BellLimb, ForceLength, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper, SerialDamper,
-    SerialLaw, Table, ToeLinear,
+    Bell, BellLimb, ForceLength, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper,
+    SerialDamper, SerialLaw, Table, ToeLinear,
 };
 use crate::model::activation::{ActivationDynamics, Drive, Hatze, Signal};
 use crate::model::{Closure, Muscle};
