@@ -149,3 +149,21 @@ fn a_pushing_serial_damper_stops_naming_f_m() {
     assert!(cause.contains("serial damper"), "{cause}");
     assert!(sink.samples.iter().all(|s| s.s.f_m >= 0.0));
 }
+
+/// Under gearing l_SE follows kappa · dl_M/dt (Eq. 8): a long slow shortening takes it
+/// below zero before l_AE, and the run stops naming l_SE and the closure.
+#[test]
+fn gearing_se_length_below_zero_stops_naming_l_se() {
+    let mut v: Value =
+        serde_json::from_str(&std::fs::read_to_string(scenario("gearing-median-piglet.json")).unwrap()).unwrap();
+    // l_SE = 11 mm at 30 N; at -0.01 m/s it loses 2 mm/s and reaches zero after 5.5 s.
+    v["duration"] = json!(6.0);
+    v["protocol"] = json!({"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": -0.0095});
+    let (r, _) = run(&v);
+    let Err(RunError::ImpossibleState { symbol: "l_SE", t, ref cause, .. }) = r.outcome else {
+        panic!("expected l_SE to stop the run, got {:?}", r.outcome)
+    };
+    let expected = 0.1 + 0.011 / (0.2 * 0.0095);
+    assert!((t - expected).abs() < 1e-6, "t = {t}, expected {expected}");
+    assert!(cause.contains("under gearing"), "{cause}");
+}

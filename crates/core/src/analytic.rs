@@ -10,8 +10,8 @@
 //! * `l_M,max = B / A · F_M,0` (Eq. 15).
 //!
 //! Energetics (Section 3.2): shortening heat `h = d_PDE(F_M) · ((1-kappa) · dl_M/dt)²`,
-//! maintenance heat `h_0 = c_h0 · F_M,0 · l_M,max` (Eq. 22) with the default
-//! `c_h0 = A_rel²` (Eqs. 23-25), enthalpy rate `H = -F_M · dl_M/dt + h + h_0` (Eq. 20) and
+//! maintenance heat `h_0 = c_h0 · F_M,0 · l_M,max` (Eq. 22; a muscle's default `c_h0` is
+//! [`crate::model::default_c_h0`], Eqs. 23-25), enthalpy rate `H = -F_M · dl_M/dt + h + h_0` (Eq. 20) and
 //! efficiency `eps = -F_M · dl_M/dt / H` (Eq. 21).
 //!
 //! The equilibrium closure's steady states obey the same relations at `kappa = 0`.
@@ -81,7 +81,9 @@ impl HillParams {
         f_m0 + self.d_pde(f_m0) * self.kappa * v
     }
 
-    /// Default maintenance heat coefficient `c_h0 = A_rel²` (Eq. 25).
+    /// `A_rel²` at this `F_M,0` and `R_PDE`, Eq. (25) read literally. A muscle's default
+    /// maintenance heat takes `A_rel` from its curvature parameter alone instead
+    /// ([`crate::model::default_c_h0`]); the two agree at `R_PDE = 0`.
     pub fn c_h0(&self, f_m0: f64) -> f64 {
         let a = self.a_rel(f_m0);
         a * a

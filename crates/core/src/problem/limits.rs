@@ -89,6 +89,13 @@ impl Problem {
             _ => None,
         };
         let unloaded = self.muscle.f_ae_max / self.muscle.pde.coefficient(0.0);
+        if let Closure::Gearing { kappa } = self.muscle.closure {
+            return format!(
+                "under gearing the SE shortens by kappa = {kappa} of every muscle shortening (Eq. 8), and the muscle \
+                 has shortened by more than l_SE / kappa since the start; the closure has no slack state, so \
+                 shorten the muscle less"
+            );
+        }
         match step {
             Some(delta) => format!(
                 "the length step of {delta} m at t = {} s is longer than the SE was just before it (l_SE = {:.6e} m): \
