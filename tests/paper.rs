@@ -387,7 +387,7 @@ fn sedof_paper_fig5_writes_csv_and_svg_with_labelled_axes() {
     let svg = std::fs::read_to_string(out.join("fig5.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("(N)") && svg.contains("(m/s)"));
     let csv = std::fs::read_to_string(out.join("fig5-example.csv")).unwrap();
-    assert!(csv.starts_with("f_m,v_m,v_se,f_ae,"));
+    assert!(csv.starts_with("f_m [N],v_m [m/s],v_se [m/s],f_ae [N],"), "{csv}");
     assert!(out.join("fig5-hyperbola.csv").exists());
 }
 

@@ -160,7 +160,12 @@ mod tests {
     fn the_header_names_every_column_with_its_unit() {
         let h = header();
         assert!(h.starts_with("t [s],q [1],u [1],l_m [m],"), "{h}");
-        assert!(h.contains(",f_m [N],") && h.contains(",d_pde [N*s/m],") && h.ends_with(",se_share [1]"), "{h}");
+        assert!(
+            h.contains(",f_m [N],")
+                && h.contains(",d_pde [N*s/m],")
+                && h.ends_with(",se_share [1],ae_rate [W],ae_efficiency [1]"),
+            "{h}"
+        );
         assert_eq!(h.split(',').count(), COLUMNS.len());
         assert_eq!(row(&Sample::default()).len(), COLUMNS.len());
     }

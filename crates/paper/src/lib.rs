@@ -77,13 +77,19 @@ impl Table {
         xs.into_iter().zip(ys).filter_map(|(a, b)| Some((a?, b?))).collect()
     }
 
-    /// The table as CSV: a header row, then one row per line; numbers in their shortest
-    /// round-trip form.
+    /// The table as CSV: one header row of `name [unit]` cells (units from
+    /// [`column_unit`]), then one row per line; numbers in their shortest round-trip form
+    /// (the same text as the run CSVs of `sedof run`).
     pub fn to_csv(&self) -> String {
-        let mut out = self.columns.join(",");
+        let header: Vec<String> = self
+            .columns
+            .iter()
+            .map(|c| format!("{c} [{}]", column_unit(c).unwrap_or_else(|| panic!("column {c} has no unit"))))
+            .collect();
+        let mut out = header.join(",");
         out.push('\n');
         for r in &self.rows {
-            let cells: Vec<String> = r.iter().map(|v| v.map(number).unwrap_or_default()).collect();
+            let cells: Vec<String> = r.iter().map(|v| v.map(sedof_output::shortest).unwrap_or_default()).collect();
             out.push_str(&cells.join(","));
             out.push('\n');
         }
@@ -91,15 +97,27 @@ impl Table {
     }
 }
 
-/// Shortest round-trip text of a number; scientific notation for very small and very
-/// large magnitudes (Rust's `{}` would spell out every zero).
-fn number(x: f64) -> String {
-    let a = x.abs();
-    if a != 0.0 && !(1e-4..1e15).contains(&a) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
+/// The SI unit of a figure-table column, read from its name: the quantity it starts with
+/// (`f_m_gs_r001` is a force, `efficiency_k009_c003` a ratio); `1` for dimensionless.
+/// `None` for a name no rule covers (a test keeps every shipped column covered).
+pub fn column_unit(name: &str) -> Option<&'static str> {
+    const RULES: [(&str, &str); 14] = [
+        ("v_rel", "1"),
+        ("f_rel", "1"),
+        ("enthalpy_rel", "1"),
+        ("efficiency", "1"),
+        ("kappa_eff", "1"),
+        ("se_share", "1"),
+        ("settle", "1"),
+        ("ramp", "s"),
+        ("v_", "m/s"),
+        ("f_", "N"),
+        ("p_", "W"),
+        ("h0", "W"),
+        ("h_", "W"),
+        ("enthalpy", "W"),
+    ];
+    RULES.iter().find(|(prefix, _)| name.starts_with(prefix)).map(|(_, unit)| *unit)
 }
 
 /// One number the paper states (or one the tool derives for it), beside the tool's.
@@ -228,4 +246,35 @@ pub(crate) fn headroom(c: &mut Chart) {
 /// `n + 1` evenly spaced values from `a` to `b`.
 pub(crate) fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
+}
+
+#[cfg(test)]
+mod csv_tests {
+    use super::*;
+
+    #[test]
+    fn every_figure_column_has_a_unit_and_numbers_are_shortest() {
+        let figures = [fig2::figure().unwrap(), fig3::figure(), fig4::figure(), fig5::figure()];
+        for fig in &figures {
+            for (name, table) in &fig.tables {
+                for c in &table.columns {
+                    assert!(column_unit(c).is_some(), "{name}: column {c} has no unit");
+                }
+                let csv = table.to_csv();
+                let header = csv.lines().next().unwrap();
+                assert!(header.split(',').all(|h| h.ends_with(']') && h.contains(" [")), "{name}: {header}");
+            }
+        }
+        assert_eq!(column_unit("f_m_gs_r001"), Some("N"));
+        assert_eq!(column_unit("v_m"), Some("m/s"));
+        assert_eq!(column_unit("h0_k009_c003"), Some("W"));
+        assert_eq!(column_unit("enthalpy_excess_closed"), Some("W"));
+        assert_eq!(column_unit("enthalpy_rel"), Some("1"));
+        assert_eq!(column_unit("efficiency_hill1938"), Some("1"));
+        assert_eq!(column_unit("ramp"), Some("s"));
+        let mut t = Table::new(vec!["v_m".into(), "f_m".into()]);
+        t.push(vec![Some(1.25), Some(-0.0)]);
+        t.push(vec![Some(1e-7), None]);
+        assert_eq!(t.to_csv(), "v_m [m/s],f_m [N]\n1.25,-0\n1e-7,\n");
+    }
 }
