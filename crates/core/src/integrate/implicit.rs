@@ -9,6 +9,7 @@ use super::driver::Driver;
 use super::RunError;
 use crate::problem::{Phase, MAX_STATES};
 use crate::scenario::Method;
+use diffsol::error::OdeSolverError;
 use diffsol::{
     DiffsolError, NalgebraLU, NalgebraMat, NalgebraVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason,
     Vector,
@@ -92,12 +93,20 @@ pub(super) fn integrate(
     result
 }
 
-fn solver_error(d: &Driver, method: Method, t: f64, e: DiffsolError) -> RunError {
-    let message = e.to_string();
-    if message.to_lowercase().contains("step size") && message.to_lowercase().contains("small") {
-        return RunError::StepSizeUnderflow { t: d.last_t.max(t), method, state: d.last_state() };
+/// The time at which diffsol gave up because the step size fell below its minimum, or
+/// `None` for every other diffsol error (matched on diffsol's typed error, not its text).
+fn step_size_too_small_at(e: &DiffsolError) -> Option<f64> {
+    match e {
+        DiffsolError::OdeSolverError(OdeSolverError::StepSizeTooSmall { time }) => Some(*time),
+        _ => None,
     }
-    RunError::Solver { method, t: d.last_t.max(t), message, state: d.last_state() }
+}
+
+fn solver_error(d: &Driver, method: Method, t: f64, e: DiffsolError) -> RunError {
+    if let Some(time) = step_size_too_small_at(&e) {
+        return RunError::StepSizeUnderflow { t: d.last_t.max(time), method, state: d.last_state() };
+    }
+    RunError::Solver { method, t: d.last_t.max(t), message: e.to_string(), state: d.last_state() }
 }
 
 fn drive<'a, Eqn, S>(
@@ -150,4 +159,51 @@ where
     }
     let _ = Vector::len(&dense);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use diffsol::NalgebraLU;
+
+    /// `y' = y^2`, `y(0) = 1` blows up at `t = 1`; BDF asked to go to `t = 2` must shrink
+    /// its step below the minimum just before `t = 1` and report it as a typed error.
+    #[test]
+    fn bdf_blow_up_is_a_typed_step_size_failure_with_its_time() {
+        let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
+            .t0(0.0)
+            .h0(1e-3)
+            .rtol(1e-8)
+            .atol(vec![1e-10])
+            .rhs_implicit(
+                |x: &[f64], _p: &[f64], _t: f64, dy: &mut [f64]| dy[0] = x[0] * x[0],
+                |x: &[f64], _p: &[f64], _t: f64, v: &[f64], jv: &mut [f64]| jv[0] = 2.0 * x[0] * v[0],
+            )
+            .init(|_p, _t, out: &mut [f64]| out[0] = 1.0, 1)
+            .build()
+            .expect("problem builds");
+        problem.ode_options.min_timestep = 1e-9;
+        problem.ode_options.max_error_test_failures = 60;
+        let mut solver = problem.bdf::<NalgebraLU<f64>>().expect("solver builds");
+        solver.set_stop_time(2.0).expect("stop time is ahead");
+        let err = loop {
+            match solver.step() {
+                Ok(OdeSolverStopReason::TstopReached) => panic!("a blow-up cannot reach t = 2"),
+                Ok(_) => continue,
+                Err(e) => break e,
+            }
+        };
+        let time = step_size_too_small_at(&err).unwrap_or_else(|| panic!("not a step-size failure: {err}"));
+        assert!(time > 0.99 && time < 1.0, "blow-up time {time} should sit just before t = 1");
+        // Today's message text is kept (it reaches users through RunError::Solver otherwise).
+        assert!(err.to_string().contains("Step size is too small"), "{err}");
+    }
+
+    #[test]
+    fn other_diffsol_errors_are_not_step_size_failures() {
+        let e = DiffsolError::from(OdeSolverError::TooManyErrorTestFailures { time: 0.5, num_failures: 60 });
+        assert_eq!(step_size_too_small_at(&e), None);
+        let e = DiffsolError::Other("step size too small".into());
+        assert_eq!(step_size_too_small_at(&e), None, "text alone must not decide");
+    }
 }
