@@ -13,7 +13,7 @@
 
 use crate::common::*;
 use sedof_core::integrate::{self, Control, NullSink, Report, RunError, VecSink};
-use sedof_core::problem::Problem;
+use sedof_core::problem::{EventKind, Problem};
 use sedof_core::scenario::Scenario;
 use serde_json::{json, Value};
 use std::time::Instant;
@@ -196,7 +196,7 @@ fn activation_steps_one_nanosecond_apart() {
     let line = judge("20 activation steps 1 ns apart", &v, &r);
     eprintln!("{line}");
     assert!(r.outcome.is_ok(), "{line}");
-    assert_eq!(sink.events.iter().filter(|e| e.kind == "activation_step").count(), 20);
+    assert_eq!(sink.events.iter().filter(|e| e.kind == EventKind::ActivationStep).count(), 20);
     // The last step leaves q = 0.2 (19 is odd): the force settles at 0.2 · 30 N = 6 N.
     let f = r.last.unwrap().s.f_m;
     assert!((f - 6.0).abs() < 0.05, "{line}: F_M = {f}");

@@ -7,11 +7,13 @@
 //! Inside a phase the right-hand side is smooth.
 
 mod eval;
+mod event_kind;
 mod layout;
 mod limits;
 mod sample;
 
 pub use eval::Snapshot;
+pub use event_kind::EventKind;
 pub use layout::{Layout, MechKind, MAX_STATES};
 pub use limits::Impossible;
 pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
@@ -76,9 +78,8 @@ pub struct Phase {
 /// What happened at a stop time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
-    /// Kind: `length_step`, `activation_step`, `excitation_step`, `activation_kink`,
-    /// `ramp_start`, `ramp_stop`, `length_kink`, `release`.
-    pub kind: &'static str,
+    /// What happened (written to outputs by [`EventKind::as_str`]).
+    pub kind: EventKind,
     /// Time in s.
     pub t: f64,
     /// Size of the jump (m for lengths, N for a force clamp, 1 for activation).
@@ -356,7 +357,7 @@ impl Problem {
                 out[ln.l_se.unwrap()] = l_se;
                 if delta != 0.0 && self.is_length_step(t) {
                     let work = serial.energy(l_se) - serial.energy(s.l_se);
-                    events.push(Event { kind: "length_step", t, jump: delta, work, loss: 0.0 });
+                    events.push(Event { kind: EventKind::LengthStep, t, jump: delta, work, loss: 0.0 });
                 }
             }
             Mechanics::ForceClamp { force, l_se: l_clamp } => {
@@ -376,7 +377,7 @@ impl Problem {
                     }
                 };
                 if released {
-                    events.push(Event { kind: "release", t, jump: force - s.f_m, work, loss });
+                    events.push(Event { kind: EventKind::Release, t, jump: force - s.f_m, work, loss });
                 }
             }
             Mechanics::Inertial { .. } => {
@@ -384,7 +385,7 @@ impl Problem {
                 out[ln.v_m.unwrap()] = s.v_m;
                 out[ln.l_se.unwrap()] = s.l_se;
                 if old.mech.kind() != MechKind::Inertial {
-                    events.push(Event { kind: "release", t, jump: 0.0, work: 0.0, loss: 0.0 });
+                    events.push(Event { kind: EventKind::Release, t, jump: 0.0, work: 0.0, loss: 0.0 });
                 }
             }
         }
@@ -402,10 +403,10 @@ impl Problem {
         let jump = signal.jump_at(t);
         let excited = matches!(self.drive, Drive::Excited { .. });
         if jump != 0.0 {
-            let kind = if excited { "excitation_step" } else { "activation_step" };
+            let kind = if excited { EventKind::ExcitationStep } else { EventKind::ActivationStep };
             events.push(Event { kind, t, jump, work: 0.0, loss: 0.0 });
         } else if signal.breakpoints().contains(&t) {
-            let kind = if excited { "excitation_kink" } else { "activation_kink" };
+            let kind = if excited { EventKind::ExcitationKink } else { EventKind::ActivationKink };
             events.push(Event { kind, t, jump: 0.0, work: 0.0, loss: 0.0 });
         }
     }
@@ -414,9 +415,9 @@ impl Problem {
         if let (Mechanics::Kinematic { v: v0, .. }, Mechanics::Kinematic { v: v1, .. }) = (old.mech, new.mech) {
             if v0 != v1 {
                 let kind = match &self.scenario.protocol {
-                    Protocol::Isovelocity { start, .. } if *start == t => "ramp_start",
-                    Protocol::Isovelocity { .. } => "ramp_stop",
-                    _ => "length_kink",
+                    Protocol::Isovelocity { start, .. } if *start == t => EventKind::RampStart,
+                    Protocol::Isovelocity { .. } => EventKind::RampStop,
+                    _ => EventKind::LengthKink,
                 };
                 events.push(Event { kind, t, jump: v1 - v0, work: 0.0, loss: 0.0 });
             }

@@ -10,7 +10,7 @@
 #[cfg(test)]
 use super::json::Obj;
 use sedof_core::integrate::StepRecord;
-use sedof_core::problem::{Event, Sample};
+use sedof_core::problem::{Event, EventKind, Sample};
 
 use serde_json::{json, Map, Value};
 
@@ -231,14 +231,9 @@ pub(crate) const STEP: &[Field<StepRecord>] = &[
     f("switched", "1", "True on the first step after the auto method switched integrators", Get::Bool(|s| s.switched)),
 ];
 
-/// The unit of an event's `jump`, by kind (see `sedof_core::problem::Event`).
-pub fn jump_unit(kind: &str) -> &'static str {
-    match kind {
-        "length_step" => "m",
-        "release" => "N",
-        "ramp_start" | "ramp_stop" | "length_kink" => "m/s",
-        _ => "1",
-    }
+/// The unit of an event's `jump`, by kind (see `sedof_core::problem::EventKind::jump_unit`).
+pub fn jump_unit(kind: EventKind) -> &'static str {
+    kind.jump_unit()
 }
 
 pub(crate) const EVENT: &[Field<Event>] = &[
@@ -247,7 +242,7 @@ pub(crate) const EVENT: &[Field<Event>] = &[
         "kind",
         "1",
         "What happened: length_step, activation_step, excitation_step, activation_kink, excitation_kink, ramp_start, ramp_stop, length_kink or release",
-        Get::Str(|e| e.kind, &[]),
+        Get::Str(|e| e.kind.as_str(), &[]),
     ),
     f(
         "jump",

@@ -199,7 +199,7 @@ mod tests {
             rejected: 1,
             switched: true,
         };
-        let ev = Event { t: 0.2, kind: "release", jump: -3.0, work: 0.0, loss: 1e-3 };
+        let ev = Event { t: 0.2, kind: sedof_core::problem::EventKind::Release, jump: -3.0, work: 0.0, loss: 1e-3 };
         let (es, ee) = (Encoder::new(STEP, &mut numbers), Encoder::new(EVENT, &mut numbers));
         let (mut a, mut b) = (Vec::new(), Vec::new());
         es.encode(&mut numbers, &mut a, &step);
