@@ -160,12 +160,26 @@ fn muscle(v: &Value, is: &mut Issues) -> Option<Muscle> {
     })
 }
 
+/// Allowed values of `muscle.closure.type`.
+const CLOSURE_TYPES: &[&str] = &["equilibrium", "gearing"];
+/// Allowed values of `muscle.force_length.law`.
+const FORCE_LENGTH_LAWS: &[&str] = &["plateau", "linear", "bell", "table"];
+/// Allowed values of `muscle.serial.law`.
+const SERIAL_LAWS: &[&str] = &["linear", "toe_linear", "table"];
+/// Allowed values of `activation.type` and `excitation.type`.
+const SIGNAL_TYPES: &[&str] = &["steps", "ramps"];
+/// Allowed values of `activation_dynamics.type`.
+const DYNAMICS_TYPES: &[&str] = &["first_order", "hatze"];
+/// Allowed values of `protocol.type`.
+const PROTOCOL_TYPES: &[&str] = &["isometric", "isovelocity", "length_steps", "length_table", "isotonic", "inertial"];
+
 fn closure(v: &Value, is: &mut Issues) -> Option<Closure> {
     let mut o = Obj::new(v, "muscle.closure", is)?;
-    let kind = o.tag("type", &["equilibrium", "gearing"], is);
+    let kind = o.tag("type", CLOSURE_TYPES, is);
     let out = match kind? {
         "equilibrium" => Some(Closure::Equilibrium),
-        _ => o.num("kappa", Rule::UnitHalfOpen, is).map(|kappa| Closure::Gearing { kappa }),
+        "gearing" => o.num("kappa", Rule::UnitHalfOpen, is).map(|kappa| Closure::Gearing { kappa }),
+        other => o.unknown_tag("type", other, CLOSURE_TYPES, is),
     };
     o.finish(is);
     out
@@ -206,7 +220,7 @@ fn table_points(o: &mut Obj, is: &mut Issues) -> Option<Vec<(f64, f64)>> {
 
 fn force_length(v: &Value, is: &mut Issues) -> Option<ForceLengthLaw> {
     let mut o = Obj::new(v, "muscle.force_length", is)?;
-    let law = o.tag("law", &["plateau", "linear", "bell", "table"], is);
+    let law = o.tag("law", FORCE_LENGTH_LAWS, is);
     // A closure, so that a missing value (`?`) still lets `finish` report unknown fields.
     let out = (|| match law {
         Some("plateau") => Some(ForceLengthLaw::Plateau),
@@ -221,7 +235,7 @@ fn force_length(v: &Value, is: &mut Issues) -> Option<ForceLengthLaw> {
             let des = o.require("descending", is).and_then(|l| limb(l, &o.path_of("descending"), is));
             Some(ForceLengthLaw::Bell(Bell { l_opt: l_opt?, ascending: asc?, descending: des? }))
         }
-        Some(_) => {
+        Some("table") => {
             let interp = interpolation(&mut o, is);
             let pts = table_points(&mut o, is);
             let mut ok = pts.is_some() && interp.is_some();
@@ -248,6 +262,7 @@ fn force_length(v: &Value, is: &mut Issues) -> Option<ForceLengthLaw> {
                 None
             }
         }
+        Some(other) => o.unknown_tag("law", other, FORCE_LENGTH_LAWS, is),
         None => None,
     })();
     o.finish(is);
@@ -264,7 +279,7 @@ fn limb(v: &Value, path: &str, is: &mut Issues) -> Option<BellLimb> {
 
 fn serial(v: &Value, is: &mut Issues) -> Option<SerialLaw> {
     let mut o = Obj::new(v, "muscle.serial", is)?;
-    let law = o.tag("law", &["linear", "toe_linear", "table"], is);
+    let law = o.tag("law", SERIAL_LAWS, is);
     // A closure, so that a missing value (`?`) still lets `finish` report unknown fields.
     let out = (|| match law {
         Some("linear") => {
@@ -284,7 +299,7 @@ fn serial(v: &Value, is: &mut Issues) -> Option<SerialLaw> {
                 df0: df0?,
             }))
         }
-        Some(_) => {
+        Some("table") => {
             let interp = interpolation(&mut o, is);
             let pts = table_points(&mut o, is);
             let mut ok = pts.is_some() && interp.is_some();
@@ -323,6 +338,7 @@ fn serial(v: &Value, is: &mut Issues) -> Option<SerialLaw> {
                 None
             }
         }
+        Some(other) => o.unknown_tag("law", other, SERIAL_LAWS, is),
         None => None,
     })();
     o.finish(is);
@@ -351,7 +367,7 @@ fn signal(v: &Value, path: &str, duration: Option<f64>, is: &mut Issues) -> Opti
         return None;
     }
     let mut o = Obj::new(v, path, is)?;
-    let kind = o.tag("type", &["steps", "ramps"], is);
+    let kind = o.tag("type", SIGNAL_TYPES, is);
     let pts_path = o.path_of("points");
     let pts = o.require("points", is).and_then(|p| pairs(p, &pts_path, is));
     o.finish(is);
@@ -386,7 +402,15 @@ fn signal(v: &Value, path: &str, duration: Option<f64>, is: &mut Issues) -> Opti
     }
     match kind? {
         "steps" => Some(Signal::Steps(pts)),
-        _ => Some(Signal::Ramps(pts)),
+        "ramps" => Some(Signal::Ramps(pts)),
+        other => {
+            is.push(
+                &format!("{path}.type"),
+                format!("{other:?}"),
+                format!("must be one of {}", SIGNAL_TYPES.join(", ")),
+            );
+            None
+        }
     }
 }
 
@@ -436,7 +460,7 @@ fn activation_dynamics(
     is: &mut Issues,
 ) -> Option<(ActivationDynamics, Option<f64>)> {
     let mut o = Obj::new(v, "activation_dynamics", is)?;
-    let kind = o.tag("type", &["first_order", "hatze"], is);
+    let kind = o.tag("type", DYNAMICS_TYPES, is);
     let initial = o.opt_num("initial", Rule::UnitClosed, is);
     // A closure, so that a missing value (`?`) still lets `finish` report unknown fields.
     let out = (|| match kind {
@@ -450,7 +474,7 @@ fn activation_dynamics(
                 q_min: q_min.ok()?.unwrap_or(0.0),
             })
         }
-        Some(_) => {
+        Some("hatze") => {
             let bell_l_opt = match muscle.as_ref().map(|m| &m.force_length) {
                 Some(ForceLengthLaw::Bell(b)) => Some(b.l_opt),
                 _ => None,
@@ -494,6 +518,7 @@ fn activation_dynamics(
                 l_opt: l_opt?,
             }))
         }
+        Some(other) => o.unknown_tag("type", other, DYNAMICS_TYPES, is),
         None => None,
     })();
     o.finish(is);
@@ -513,7 +538,7 @@ fn time_in_run(o: &mut Obj, key: &'static str, duration: Option<f64>, is: &mut I
 
 fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protocol> {
     let mut o = Obj::new(v, "protocol", is)?;
-    let kind = o.tag("type", &["isometric", "isovelocity", "length_steps", "length_table", "isotonic", "inertial"], is);
+    let kind = o.tag("type", PROTOCOL_TYPES, is);
     // A closure, so that a missing value (`?`) still lets `finish` report unknown fields.
     let out = (|| match kind {
         Some("isometric") => o.num("length", Rule::Positive, is).map(|length| Protocol::Isometric { length }),
@@ -611,7 +636,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
             let force = o.num("force", Rule::NonNegative, is);
             Some(Protocol::Isotonic { length: length?, release: release?, force: force? })
         }
-        Some(_) => {
+        Some("inertial") => {
             let length = o.num("length", Rule::Positive, is);
             let release = time_in_run(&mut o, "release", duration, is);
             let mass = o.num("mass", Rule::Positive, is);
@@ -623,6 +648,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                 gravity: gravity.ok()?.unwrap_or(9.81),
             })
         }
+        Some(other) => o.unknown_tag("type", other, PROTOCOL_TYPES, is),
         None => None,
     })();
     o.finish(is);
@@ -803,4 +829,102 @@ fn output(v: &Value, is: &mut Issues) -> Option<OutputOptions> {
     let rate = o.opt_num("rate", Rule::Positive, is);
     o.finish(is);
     Some(OutputOptions { rate: rate.ok()?.unwrap_or(OutputOptions::default().rate) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn base() -> Value {
+        json!({
+            "name": "t",
+            "duration": 0.1,
+            "muscle": {"f_ae_max": 30.0, "d_pde_max": 1000.0, "r_pde": 0.2,
+                       "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000.0}},
+            "activation": 1.0,
+            "protocol": {"type": "isometric", "length": 0.06}
+        })
+    }
+
+    fn issues_of(v: &Value) -> Vec<super::super::Issue> {
+        scenario(v).err().unwrap_or_default()
+    }
+
+    /// Sets `v[path] = value` for a dotted path, creating objects on the way.
+    fn set(v: &mut Value, path: &str, value: Value) {
+        let mut cur = v;
+        let keys: Vec<&str> = path.split('.').collect();
+        for k in &keys[..keys.len() - 1] {
+            cur = cur.as_object_mut().unwrap().entry(k.to_string()).or_insert_with(|| json!({}));
+        }
+        cur[keys[keys.len() - 1]] = value;
+    }
+
+    /// Every tagged object, the scenario it sits in, and its allowed values.
+    fn places() -> Vec<(&'static str, Value, &'static [&'static str])> {
+        let mut excited = base();
+        excited.as_object_mut().unwrap().remove("activation");
+        excited["excitation"] = json!(1.0);
+        vec![
+            ("muscle.closure.type", base(), CLOSURE_TYPES),
+            ("muscle.force_length.law", base(), FORCE_LENGTH_LAWS),
+            ("muscle.serial.law", base(), SERIAL_LAWS),
+            ("activation.type", base(), SIGNAL_TYPES),
+            ("activation_dynamics.type", excited, DYNAMICS_TYPES),
+            ("protocol.type", base(), PROTOCOL_TYPES),
+        ]
+    }
+
+    #[test]
+    fn the_base_scenario_is_valid() {
+        assert!(issues_of(&base()).is_empty(), "{:?}", issues_of(&base()));
+    }
+
+    #[test]
+    fn an_unknown_tag_is_refused_naming_field_value_and_allowed_values() {
+        for (path, mut v, allowed) in places() {
+            if path == "activation.type" {
+                v["activation"] = json!({"points": [[0.0, 1.0]]});
+            }
+            set(&mut v, path, json!("bogus"));
+            let is = issues_of(&v);
+            let hit = is.iter().find(|i| i.path == path).unwrap_or_else(|| panic!("{path}: no issue in {is:?}"));
+            assert_eq!(hit.value, "\"bogus\"", "{path}");
+            assert!(hit.rule.starts_with(&format!("must be one of {}", allowed.join(", "))), "{path}: {}", hit.rule);
+        }
+    }
+
+    /// Each allowed tag has its own parser: none falls through to the "unknown tag" issue
+    /// (a tag added to a list without its arm would).
+    #[test]
+    fn every_allowed_tag_has_its_own_arm() {
+        for (path, v, allowed) in places() {
+            for tag in allowed {
+                let mut v = v.clone();
+                if path == "activation.type" {
+                    v["activation"] = json!({"points": [[0.0, 1.0]]});
+                }
+                set(&mut v, path, json!(tag));
+                let is = issues_of(&v);
+                assert!(
+                    !is.iter().any(|i| i.path == path && i.rule.starts_with("must be one of")),
+                    "{path} = {tag:?} was not parsed by its own arm: {is:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_tag_without_an_arm_is_an_issue_not_a_silent_parse() {
+        let v = json!({"type": "new_kind"});
+        let mut is = Issues::default();
+        let mut o = Obj::new(&v, "protocol", &mut is).unwrap();
+        let out: Option<Protocol> = o.unknown_tag("type", "new_kind", PROTOCOL_TYPES, &mut is);
+        o.finish(&mut is);
+        assert!(out.is_none());
+        assert_eq!(is.0.len(), 1, "{:?}", is.0);
+        assert_eq!((is.0[0].path.as_str(), is.0[0].value.as_str()), ("protocol.type", "\"new_kind\""));
+        assert!(is.0[0].rule.contains("isometric, isovelocity"), "{}", is.0[0].rule);
+    }
 }

@@ -218,6 +218,21 @@ impl<'a> Obj<'a> {
         }
     }
 
+    /// Reports a tag that `tag` let through but the caller has no arm for (a tag added to
+    /// the allowed list without its parser): the same issue as for a misspelt tag, never a
+    /// silent parse as some other variant.
+    pub fn unknown_tag<T>(
+        &mut self,
+        key: &'static str,
+        value: &str,
+        allowed: &[&'static str],
+        issues: &mut Issues,
+    ) -> Option<T> {
+        issues.push(&self.path_of(key), format!("{value:?}"), format!("must be one of {}", allowed.join(", ")));
+        self.seen_all();
+        None
+    }
+
     /// Marks every field as read (when the object's variant is unknown, its other fields
     /// cannot be judged).
     fn seen_all(&mut self) {
