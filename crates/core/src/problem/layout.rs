@@ -18,6 +18,30 @@ pub enum MechKind {
     Inertial,
 }
 
+/// Which optional parts of the model a phase carries as states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StateFeatures {
+    /// Activation dynamics: the activation state (`q` or `gamma`) is integrated.
+    pub activation: bool,
+    /// A serial damper (SDE): its dissipation `Q_SDE` is integrated, and a force clamp
+    /// carries `l_SE` as a state.
+    pub serial_damping: bool,
+    /// The gearing closure: the SE work `W_SE` is integrated, and a force clamp carries
+    /// `l_SE` as a state.
+    pub gearing: bool,
+}
+
+impl StateFeatures {
+    /// The plain model: no activation dynamics, no serial damper, equilibrium closure.
+    pub const NONE: StateFeatures = StateFeatures { activation: false, serial_damping: false, gearing: false };
+
+    /// Whether a force clamp integrates `l_SE` (with a damper or gearing the SE length is
+    /// not a function of the clamp force) rather than computing it from the force.
+    pub fn clamp_carries_l_se(self) -> bool {
+        self.serial_damping || self.gearing
+    }
+}
+
 /// Positions of the states in the state vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
@@ -50,9 +74,9 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// The layout for a mechanical kind. `l_se_state` says whether a force clamp carries
-    /// `l_SE` as a state (serial damping or gearing) or computes it from the clamp force.
-    pub fn new(kind: MechKind, l_se_state: bool, activation: bool, serial_damping: bool, gearing: bool) -> Self {
+    /// The layout for a mechanical kind and the optional parts of the model.
+    pub fn new(kind: MechKind, features: StateFeatures) -> Self {
+        let StateFeatures { activation, serial_damping, gearing } = features;
         let mut n = 0;
         let mut next = || {
             n += 1;
@@ -62,7 +86,7 @@ impl Layout {
             MechKind::Kinematic => (None, None, None, Some(next())),
             MechKind::ForceClamp => {
                 let l_ae = Some(next());
-                (None, None, l_ae, l_se_state.then(&mut next))
+                (None, None, l_ae, features.clamp_carries_l_se().then(&mut next))
             }
             MechKind::Inertial => (Some(next()), Some(next()), None, Some(next())),
         };
@@ -84,8 +108,10 @@ mod tests {
     #[test]
     fn layouts_are_dense_and_fit_the_buffer() {
         for kind in [MechKind::Kinematic, MechKind::ForceClamp, MechKind::Inertial] {
-            for bits in 0..16u32 {
-                let l = Layout::new(kind, bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0);
+            for bits in 0..8u32 {
+                let features =
+                    StateFeatures { activation: bits & 1 != 0, serial_damping: bits & 2 != 0, gearing: bits & 4 != 0 };
+                let l = Layout::new(kind, features);
                 assert!(l.n <= MAX_STATES);
                 let mut used: Vec<usize> = [
                     l.l_se,
@@ -107,5 +133,16 @@ mod tests {
                 assert_eq!(used, (0..l.n).collect::<Vec<_>>());
             }
         }
+    }
+
+    #[test]
+    fn a_force_clamp_carries_l_se_only_with_a_damper_or_gearing() {
+        let clamp = |serial_damping, gearing| {
+            Layout::new(MechKind::ForceClamp, StateFeatures { activation: false, serial_damping, gearing })
+        };
+        assert_eq!(clamp(false, false).l_se, None);
+        assert_eq!(clamp(true, false).l_se, Some(1));
+        assert_eq!(clamp(false, true).l_se, Some(1));
+        assert_eq!(Layout::new(MechKind::Kinematic, StateFeatures::NONE).n, 5);
     }
 }

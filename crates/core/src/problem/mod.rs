@@ -14,7 +14,7 @@ mod sample;
 
 pub use eval::Snapshot;
 pub use event_kind::EventKind;
-pub use layout::{Layout, MechKind, MAX_STATES};
+pub use layout::{Layout, MechKind, StateFeatures, MAX_STATES};
 pub use limits::Impossible;
 pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
 
@@ -161,7 +161,7 @@ impl Problem {
                 t0: 0.0,
                 mech: Mechanics::Kinematic { l0: 0.0, v: 0.0 },
                 input: (0.0, 0.0),
-                layout: Layout::new(MechKind::Kinematic, false, false, false, false),
+                layout: Layout::new(MechKind::Kinematic, StateFeatures::NONE),
             },
             v_max,
             c_h0,
@@ -248,10 +248,12 @@ impl Problem {
     }
 
     fn layout_for(&self, kind: MechKind) -> Layout {
-        let sde = self.muscle.serial_damping.is_some();
-        let gearing = matches!(self.muscle.closure, Closure::Gearing { .. });
-        let act = matches!(self.drive, Drive::Excited { .. });
-        Layout::new(kind, sde || gearing, act, sde, gearing)
+        let features = StateFeatures {
+            activation: matches!(self.drive, Drive::Excited { .. }),
+            serial_damping: self.muscle.serial_damping.is_some(),
+            gearing: matches!(self.muscle.closure, Closure::Gearing { .. }),
+        };
+        Layout::new(kind, features)
     }
 
     /// The phase that starts at `t` (events at `t` applied).
