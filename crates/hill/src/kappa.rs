@@ -62,11 +62,11 @@ pub fn kappa_probe(setup: &Setup) -> Result<Option<KappaProbe>, HillError> {
     let duration = (0.1 * setup.l_ae0 / velocity.abs()).min(2.0);
     s.protocol = Protocol::Isovelocity { length: user.protocol.initial_length(), start: HOLD, velocity, stop: None };
     s.duration = HOLD + duration;
-    let problem = Problem::new(s).map_err(|e| HillError::Input(format!("kappa_eff probe: {e}")))?;
+    let problem = Problem::new(s).map_err(HillError::KappaProbeSetup)?;
     let mut sink = VecSink::default();
     let report = integrate::run(&problem, &mut sink, &Control::default());
-    if let Err(e) = report.outcome {
-        return Err(HillError::Input(format!("kappa_eff probe: the ramp at {velocity} m/s failed: {e}")));
+    if let Err(source) = report.outcome {
+        return Err(HillError::KappaProbeRun { velocity, source });
     }
     let m = &user.muscle;
     let instants = [0.1, 0.3, 0.5, 0.7, 0.9]

@@ -36,7 +36,7 @@ use kappa::KappaProbe;
 use sedof_core::analytic::HillParams;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use sweep::{HillError, Mode, Selection, Settle, Setup, SteadyPoint, Trace};
+use sweep::{BadSetting, HillError, Mode, Selection, Settle, Setup, SteadyPoint, Trace};
 
 /// What to sweep and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,11 +100,15 @@ impl Analysis {
     ) -> Result<Self, HillError> {
         let n = opts.points;
         if n < 4 {
-            return Err(HillError::Input(format!("points = {n}: must be >= 4 (three parameters are fitted)")));
+            return Err(HillError::Settings(vec![BadSetting::new(
+                "points",
+                n as f64,
+                "must be >= 4 (three parameters are fitted)",
+            )]));
         }
         if let Some(k) = opts.paper_kappa {
             if !(0.0..1.0).contains(&k) {
-                return Err(HillError::Input(format!("paper kappa = {k}: must be in [0, 1)")));
+                return Err(HillError::Settings(vec![BadSetting::new("paper kappa", k, "must be in [0, 1)")]));
             }
         }
         let settle = &opts.settle;

@@ -58,7 +58,7 @@ use sedof_core::analytic::HillParams;
 use sedof_core::integrate::{self, Control, RunError, Sink};
 use sedof_core::laws::{ForceLength, ForceLengthLaw, SerialElastic};
 use sedof_core::model::activation::{Drive, Signal};
-use sedof_core::problem::{Problem, Sample};
+use sedof_core::problem::{Problem, Sample, SetupError};
 use sedof_core::scenario::{Initial, Method, Protocol, Scenario};
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -158,35 +158,88 @@ impl Settle {
     pub fn check(&self) -> Result<(), HillError> {
         let mut bad = Vec::new();
         if !(self.window >= MIN_WINDOW && self.window.is_finite()) {
-            bad.push(format!("settle.window = {}: must be a finite number >= {MIN_WINDOW} s", self.window));
+            bad.push(BadSetting::new(
+                "settle.window",
+                self.window,
+                format!("must be a finite number >= {MIN_WINDOW} s"),
+            ));
         }
         if !(self.rtol > 0.0 && self.rtol < 1.0) {
-            bad.push(format!("settle.rtol = {}: must be in (0, 1)", self.rtol));
+            bad.push(BadSetting::new("settle.rtol", self.rtol, "must be in (0, 1)"));
         }
         if !(self.max_duration > self.window && self.max_duration.is_finite()) {
-            bad.push(format!(
-                "settle.max_duration = {}: must be finite and > settle.window ({})",
-                self.max_duration, self.window
+            bad.push(BadSetting::new(
+                "settle.max_duration",
+                self.max_duration,
+                format!("must be finite and > settle.window ({})", self.window),
             ));
         }
         if bad.is_empty() {
             Ok(())
         } else {
-            Err(HillError::Input(bad.join("; ")))
+            Err(HillError::Settings(bad))
         }
     }
 }
 
 /// Why a sweep could not be set up or run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum HillError {
-    /// Bad settings or a muscle without a Hill curve (message names field, value, rule).
-    #[error("{0}")]
-    Input(String),
+    /// Settings that break their rules, all at once (shown joined by `; `).
+    #[error("{}", .0.iter().map(|b| b.to_string()).collect::<Vec<_>>().join("; "))]
+    Settings(Vec<BadSetting>),
+    /// The force-length law gives no force at the operating point, so there is no Hill curve.
+    #[error("muscle.force_length: f_L = {f_l} at the operating point l_AE = {l_ae:.6} m (initial length {length} m, q = 1): must be > 0 for a Hill curve; choose a protocol length on the force-length curve")]
+    NoHillCurve {
+        /// `f_L(l_AE,0)`, dimensionless.
+        f_l: f64,
+        /// `l_AE` at the operating point in m.
+        l_ae: f64,
+        /// The protocol's initial length in m.
+        length: f64,
+    },
+    /// The isometric operating point could not be set up.
+    #[error("operating point: {0}")]
+    OperatingPoint(SetupError),
+    /// The `kappa_eff` probe could not be set up.
+    #[error("kappa_eff probe: {0}")]
+    KappaProbeSetup(SetupError),
+    /// The `kappa_eff` probe's ramp failed.
+    #[error("kappa_eff probe: the ramp at {velocity} m/s failed: {source}")]
+    KappaProbeRun {
+        /// Ramp velocity in m/s.
+        velocity: f64,
+        /// Why the run stopped.
+        source: RunError,
+    },
     /// The user interrupted the sweep.
     #[error("sweep interrupted")]
     Interrupted,
+}
+
+/// One setting that breaks its rule: `field = value: rule`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadSetting {
+    /// The setting's name (`settle.window`, `points`, ...).
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+impl BadSetting {
+    /// A setting `field = value` that breaks `rule`.
+    pub fn new(field: &'static str, value: impl Into<f64>, rule: impl Into<String>) -> Self {
+        Self { field, value: value.into(), rule: rule.into() }
+    }
+}
+
+impl std::fmt::Display for BadSetting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} = {}: {}", self.field, self.value, self.rule)
+    }
 }
 
 /// A force-length law frozen at one value (the operating point of the sweep).
@@ -245,17 +298,14 @@ impl Setup {
         // Every run clones `base`; the input JSON stays with `original`.
         base.resolved = serde_json::Value::Null;
         base.description = None;
-        let problem = Problem::new(base.clone()).map_err(|e| HillError::Input(format!("operating point: {e}")))?;
+        let problem = Problem::new(base.clone()).map_err(HillError::OperatingPoint)?;
         let (ph, y) = problem.initial();
         let s = problem.snapshot(&ph, 0.0, y);
         let law = &user.muscle.force_length;
         let f_l = law.value(s.l_ae);
         let f_l_slope = law.slope(s.l_ae);
         if f_l.is_nan() || f_l <= 0.0 {
-            return Err(HillError::Input(format!(
-                "muscle.force_length: f_L = {f_l} at the operating point l_AE = {:.6} m (initial length {length} m, q = 1): must be > 0 for a Hill curve; choose a protocol length on the force-length curve",
-                s.l_ae
-            )));
+            return Err(HillError::NoHillCurve { f_l, l_ae: s.l_ae, length });
         }
         // Frozen unless the law is the plateau itself: a law that happens to be flat at
         // 1 at the operating point (a bell at its optimum) still changes along the run.
@@ -622,7 +672,7 @@ pub fn run_all(
     settle.check()?;
     let next = AtomicUsize::new(0);
     type Slot = Option<(Result<SteadyPoint, HillError>, Vec<Trace>)>;
-    let results: Mutex<Vec<Slot>> = Mutex::new(vec![None; jobs.len()]);
+    let results: Mutex<Vec<Slot>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
     let threads = threads.clamp(1, jobs.len().max(1));
     let work = || loop {
         let i = next.fetch_add(1, Ordering::Relaxed);
@@ -659,4 +709,34 @@ pub fn run_all(
 /// The number of worker threads to use by default: the machine's parallelism.
 pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_settle_values_come_back_as_values_with_todays_message() {
+        let s = Settle { window: 0.0, rtol: 2.0, max_duration: f64::INFINITY };
+        let Err(HillError::Settings(bad)) = s.check() else { panic!("three bad settings must be refused") };
+        let fields: Vec<(&str, f64)> = bad.iter().map(|b| (b.field, b.value)).collect();
+        assert_eq!(fields, [("settle.window", 0.0), ("settle.rtol", 2.0), ("settle.max_duration", f64::INFINITY)]);
+        assert_eq!(bad[1].rule, "must be in (0, 1)");
+        assert_eq!(
+            HillError::Settings(bad).to_string(),
+            format!(
+                "settle.window = 0: must be a finite number >= {MIN_WINDOW} s; settle.rtol = 2: must be in (0, 1); settle.max_duration = inf: must be finite and > settle.window (0)"
+            )
+        );
+        assert!(Settle::default().check().is_ok());
+    }
+
+    #[test]
+    fn no_hill_curve_carries_its_values() {
+        let e = HillError::NoHillCurve { f_l: 0.0, l_ae: 0.0123456789, length: 0.02 };
+        assert_eq!(
+            e.to_string(),
+            "muscle.force_length: f_L = 0 at the operating point l_AE = 0.012346 m (initial length 0.02 m, q = 1): must be > 0 for a Hill curve; choose a protocol length on the force-length curve"
+        );
+    }
 }
