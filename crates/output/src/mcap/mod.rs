@@ -178,6 +178,18 @@ impl<W: Write + Send + 'static> McapSink<W> {
     /// Writes the header, schemas, channels, the `scenario` and `model` metadata and the
     /// scenario attachment.
     pub fn new(out: W, problem: &Problem, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
+        Self::with_backlog(out, problem, scenario, opts, pipe::BACKLOG)
+    }
+
+    /// [`McapSink::new`] with the pipeline's backlog chosen (see `Pipe::start`); the tests
+    /// use it to make the simulation thread or the writer thread build every chunk.
+    pub(crate) fn with_backlog(
+        out: W,
+        problem: &Problem,
+        scenario: Option<ScenarioFile<'_>>,
+        opts: &McapOptions,
+        backlog: usize,
+    ) -> io::Result<Self> {
         let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
         let specs: [(&str, &str, serde_json::Value); 6] = [
             (
@@ -241,16 +253,8 @@ impl<W: Write + Send + 'static> McapSink<W> {
         // Up to 4 chunks wait between the threads: keep one chunk at most 64 MiB.
         let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 26) as usize;
         // Room for a chunk's records: the target size and the sample that crosses it.
-        let pipe = Pipe::start(f, ids, opts.compression, chunk_size + (64 << 10))?;
+        let pipe = Pipe::start(f, ids, opts.compression, chunk_size + (64 << 10), backlog)?;
         Ok(Self { batch: pipe.fresh([0; SLOTS]), pipe: Some(pipe), chunk_size, messages: 0 })
-    }
-
-    /// See [`Pipe::set_backlog`].
-    #[cfg(test)]
-    fn set_backlog(&mut self, backlog: usize) {
-        if let Some(p) = &mut self.pipe {
-            p.set_backlog(backlog);
-        }
     }
 
     /// Messages handed to the file so far.
@@ -318,17 +322,14 @@ mod tests {
         Problem::new(sc).unwrap()
     }
 
-    /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::set_backlog`.
+    /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::start` (`None`: the default).
     fn write<W: Write + Send + 'static>(
         p: &Problem,
         out: W,
         opts: &McapOptions,
         backlog: Option<usize>,
     ) -> (sedof_core::integrate::Report, io::Result<(W, u64)>) {
-        let mut sink = McapSink::new(out, p, None, opts).unwrap();
-        if let Some(b) = backlog {
-            sink.set_backlog(b);
-        }
+        let mut sink = McapSink::with_backlog(out, p, None, opts, backlog.unwrap_or(super::pipe::BACKLOG)).unwrap();
         let report = integrate::run(p, &mut sink, &Control::default());
         let info = RunInfo {
             report: &report,

@@ -135,31 +135,28 @@ pub(crate) struct Pipe<W: Write + Send + 'static> {
     worker: Option<JoinHandle<(FileWriter<W>, io::Result<()>)>>,
     builder: Builder,
     capacity: usize,
-    /// [`BACKLOG`], except in tests that force one thread to build everything.
+    /// Open batches at which this thread builds one itself ([`BACKLOG`] in every sink;
+    /// 1 or `usize::MAX` make one thread build everything).
     backlog: usize,
 }
 
 impl<W: Write + Send + 'static> Pipe<W> {
-    /// Starts the writer thread on `file`; chunks get `capacity` bytes of room.
+    /// Starts the writer thread on `file`; chunks get `capacity` bytes of room, and this
+    /// thread builds a batch itself once `backlog` open batches wait (1: always; a huge
+    /// number: only when the queue is full).
     pub fn start(
         file: FileWriter<W>,
         ids: [u16; SLOTS],
         compression: Compression,
         capacity: usize,
+        backlog: usize,
     ) -> io::Result<Self> {
         let shared = Arc::new(Shared { state: Mutex::new(State::default()), changed: Condvar::new() });
         let s = shared.clone();
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || writer(file, &s, Builder::new(ids, compression), capacity))?;
-        Ok(Pipe { shared, worker: Some(worker), builder: Builder::new(ids, compression), capacity, backlog: BACKLOG })
-    }
-
-    /// Sets the backlog at which this thread builds a batch itself (1: always; a huge
-    /// number: never, until the end).
-    #[cfg(test)]
-    pub fn set_backlog(&mut self, backlog: usize) {
-        self.backlog = backlog;
+        Ok(Pipe { shared, worker: Some(worker), builder: Builder::new(ids, compression), capacity, backlog })
     }
 
     /// An empty batch (a reused one when there is one), starting at sequence numbers
