@@ -66,7 +66,7 @@ pub fn kappa_probe(setup: &Setup) -> Result<Option<KappaProbe>, HillError> {
     let mut sink = VecSink::default();
     let report = integrate::run(&problem, &mut sink, &Control::default());
     if let Err(source) = report.outcome {
-        return Err(HillError::KappaProbeRun { velocity, source });
+        return Err(HillError::KappaProbeRun { velocity, source: Box::new(source) });
     }
     let m = &user.muscle;
     let instants = [0.1, 0.3, 0.5, 0.7, 0.9]

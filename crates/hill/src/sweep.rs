@@ -211,7 +211,7 @@ pub enum HillError {
         /// Ramp velocity in m/s.
         velocity: f64,
         /// Why the run stopped.
-        source: RunError,
+        source: Box<RunError>,
     },
     /// The user interrupted the sweep.
     #[error("sweep interrupted")]
