@@ -7,12 +7,14 @@
 //! Inside a phase the right-hand side is smooth.
 
 mod eval;
+mod event_kind;
 mod layout;
 mod limits;
 mod sample;
 
 pub use eval::Snapshot;
-pub use layout::{Layout, MechKind, MAX_STATES};
+pub use event_kind::EventKind;
+pub use layout::{Layout, MechKind, StateFeatures, MAX_STATES};
 pub use limits::Impossible;
 pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
 
@@ -76,9 +78,8 @@ pub struct Phase {
 /// What happened at a stop time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
-    /// Kind: `length_step`, `activation_step`, `excitation_step`, `activation_kink`,
-    /// `ramp_start`, `ramp_stop`, `length_kink`, `release`.
-    pub kind: &'static str,
+    /// What happened (written to outputs by [`EventKind::as_str`]).
+    pub kind: EventKind,
     /// Time in s.
     pub t: f64,
     /// Size of the jump (m for lengths, N for a force clamp, 1 for activation).
@@ -160,7 +161,7 @@ impl Problem {
                 t0: 0.0,
                 mech: Mechanics::Kinematic { l0: 0.0, v: 0.0 },
                 input: (0.0, 0.0),
-                layout: Layout::new(MechKind::Kinematic, false, false, false, false),
+                layout: Layout::new(MechKind::Kinematic, StateFeatures::NONE),
             },
             v_max,
             c_h0,
@@ -247,10 +248,12 @@ impl Problem {
     }
 
     fn layout_for(&self, kind: MechKind) -> Layout {
-        let sde = self.muscle.serial_damping.is_some();
-        let gearing = matches!(self.muscle.closure, Closure::Gearing { .. });
-        let act = matches!(self.drive, Drive::Excited { .. });
-        Layout::new(kind, sde || gearing, act, sde, gearing)
+        let features = StateFeatures {
+            activation: matches!(self.drive, Drive::Excited { .. }),
+            serial_damping: self.muscle.serial_damping.is_some(),
+            gearing: matches!(self.muscle.closure, Closure::Gearing { .. }),
+        };
+        Layout::new(kind, features)
     }
 
     /// The phase that starts at `t` (events at `t` applied).
@@ -356,7 +359,7 @@ impl Problem {
                 out[ln.l_se.unwrap()] = l_se;
                 if delta != 0.0 && self.is_length_step(t) {
                     let work = serial.energy(l_se) - serial.energy(s.l_se);
-                    events.push(Event { kind: "length_step", t, jump: delta, work, loss: 0.0 });
+                    events.push(Event { kind: EventKind::LengthStep, t, jump: delta, work, loss: 0.0 });
                 }
             }
             Mechanics::ForceClamp { force, l_se: l_clamp } => {
@@ -376,7 +379,7 @@ impl Problem {
                     }
                 };
                 if released {
-                    events.push(Event { kind: "release", t, jump: force - s.f_m, work, loss });
+                    events.push(Event { kind: EventKind::Release, t, jump: force - s.f_m, work, loss });
                 }
             }
             Mechanics::Inertial { .. } => {
@@ -384,7 +387,7 @@ impl Problem {
                 out[ln.v_m.unwrap()] = s.v_m;
                 out[ln.l_se.unwrap()] = s.l_se;
                 if old.mech.kind() != MechKind::Inertial {
-                    events.push(Event { kind: "release", t, jump: 0.0, work: 0.0, loss: 0.0 });
+                    events.push(Event { kind: EventKind::Release, t, jump: 0.0, work: 0.0, loss: 0.0 });
                 }
             }
         }
@@ -402,10 +405,10 @@ impl Problem {
         let jump = signal.jump_at(t);
         let excited = matches!(self.drive, Drive::Excited { .. });
         if jump != 0.0 {
-            let kind = if excited { "excitation_step" } else { "activation_step" };
+            let kind = if excited { EventKind::ExcitationStep } else { EventKind::ActivationStep };
             events.push(Event { kind, t, jump, work: 0.0, loss: 0.0 });
         } else if signal.breakpoints().contains(&t) {
-            let kind = if excited { "excitation_kink" } else { "activation_kink" };
+            let kind = if excited { EventKind::ExcitationKink } else { EventKind::ActivationKink };
             events.push(Event { kind, t, jump: 0.0, work: 0.0, loss: 0.0 });
         }
     }
@@ -414,9 +417,9 @@ impl Problem {
         if let (Mechanics::Kinematic { v: v0, .. }, Mechanics::Kinematic { v: v1, .. }) = (old.mech, new.mech) {
             if v0 != v1 {
                 let kind = match &self.scenario.protocol {
-                    Protocol::Isovelocity { start, .. } if *start == t => "ramp_start",
-                    Protocol::Isovelocity { .. } => "ramp_stop",
-                    _ => "length_kink",
+                    Protocol::Isovelocity { start, .. } if *start == t => EventKind::RampStart,
+                    Protocol::Isovelocity { .. } => EventKind::RampStop,
+                    _ => EventKind::LengthKink,
                 };
                 events.push(Event { kind, t, jump: v1 - v0, work: 0.0, loss: 0.0 });
             }
