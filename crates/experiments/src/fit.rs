@@ -1,5 +1,5 @@
 //! Fitting scenario parameters to records by bounded nonlinear least squares over full
-//! simulations, with the workspace's Levenberg-Marquardt solver ([`sedof_hill::lm`]).
+//! simulations, with the workspace's Levenberg-Marquardt solver ([`sedof_lm`]).
 //!
 //! A parameter is a dotted scenario path (`muscle.f_ae_max`, `muscle.serial.stiffness`,
 //! `muscle.closure.kappa`, …) set with [`sedof_core::scenario::set::apply`] before the
@@ -22,7 +22,7 @@ use crate::data::{Dataset, Kind};
 use crate::sim::{simulate, with_lift_off};
 use sedof_core::integrate::Control;
 use sedof_core::scenario::set;
-use sedof_hill::lm;
+use sedof_lm as lm;
 use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -360,14 +360,14 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
     let model = Model { points, ..probe };
     let lower: Vec<f64> = params.iter().map(|p| p.lower).collect();
     let upper: Vec<f64> = params.iter().map(|p| p.upper).collect();
-    let mut lm_opts = lm::Options::default()
-        .bounds(lower, upper)
-        .and_then(|o| o.max_iterations(opts.max_iterations))
-        .map_err(|e| FitError::Invalid(e.to_string()))?;
     // Simulations carry tolerance-level noise: stop well above round-off.
-    lm_opts.ftol = opts.ftol;
-    lm_opts.xtol = opts.xtol;
-    lm_opts.gtol = 1e-10;
+    let lm_opts = lm::Options::default()
+        .with_bounds(lower, upper)
+        .and_then(|o| o.with_max_iterations(opts.max_iterations))
+        .and_then(|o| o.with_ftol(opts.ftol))
+        .and_then(|o| o.with_xtol(opts.xtol))
+        .and_then(|o| o.with_gtol(1e-10))
+        .map_err(|e| FitError::Invalid(e.to_string()))?;
     let res = lm::minimize(&model, &x0, &lm_opts);
     // Cancelled evaluations look like failed points to the solver, which then stalls (or
     // refuses the start) at once; report the interruption instead.

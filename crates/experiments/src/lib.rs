@@ -12,7 +12,7 @@
 //!   records' velocities are shortening-positive, the simulator's `dl_M/dt` is negative
 //!   when shortening) and computes RMS and maximum errors.
 //! * [`report`] writes the SVG overlay and the CSV of both.
-//! * [`fit`] estimates scenario parameters by bounded Levenberg-Marquardt (`sedof_hill::lm`) over
+//! * [`fit`] estimates scenario parameters by bounded Levenberg-Marquardt (`sedof-lm`) over
 //!   full simulations, with finite-difference Jacobians computed in parallel.
 //!
 //! ```

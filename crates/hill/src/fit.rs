@@ -14,9 +14,9 @@
 //! that form gives it; Levenberg-Marquardt ([`crate::lm`]) then minimises the proper
 //! residuals within `A >= 0`, `B > 0`, `F_M,0 > 0`.
 
-use crate::lm::{self, Options, Residuals};
 use crate::sweep::{Mode, SteadyPoint};
 use sedof_core::analytic::HillParams;
+use sedof_lm::{self as lm, Options, Residuals};
 
 /// A fitted hyperbola.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,8 +125,8 @@ pub fn fit(points: &[SteadyPoint], scale: (&HillParams, f64)) -> Result<HillFit,
     let p0 = linear_start(&data).unwrap_or([pred.a(f_m0), pred.b(), f_m0]);
     let p0 = [p0[0].max(0.0), p0[1].max(1e-12 * pred.b()), p0[2].max(1e-12 * f_m0)];
     let opts = Options::default()
-        .bounds(vec![0.0, 1e-12 * pred.b(), 1e-12 * f_m0], vec![f64::INFINITY; 3])?
-        .max_iterations(500)?;
+        .with_bounds(vec![0.0, 1e-12 * pred.b(), 1e-12 * f_m0], vec![f64::INFINITY; 3])?
+        .with_max_iterations(500)?;
     let r = lm::minimize(&model, &p0, &opts)?;
     let rms_of = |mode: Mode, scale: f64| {
         let v: Vec<f64> = data

@@ -7,7 +7,7 @@
 //! * [`sweep`]: force-clamp releases and isovelocity ramps, each run until a stated
 //!   steady-state criterion holds, in parallel and deterministically;
 //! * [`fit`]: `(A, B, F_M,0)` of Eq. (10) fitted to the settled points with the bounded
-//!   Levenberg-Marquardt solver of [`lm`], with residual RMS and standard errors;
+//!   Levenberg-Marquardt solver of `sedof-lm`, with residual RMS and standard errors;
 //! * [`Analysis`]: the fit beside (1) the closed form the model implies — Eqs. (13)-(14)
 //!   at `kappa = 0` for the equilibrium closure (Eq. C.1; its steady states have
 //!   `dl_SE/dt = 0`) and at the configured `kappa` for the gearing closure — and (2) the
@@ -27,7 +27,6 @@
 
 pub mod fit;
 pub mod kappa;
-pub mod lm;
 pub mod record;
 pub mod sweep;
 

@@ -1,39 +1,11 @@
-//! A small, generic Levenberg-Marquardt least-squares solver with box bounds and a
-//! covariance-based parameter uncertainty.
-//!
-//! Minimises `cost(p) = ½ Σ r_i(p)²` over `lower <= p <= upper`. Each iteration solves
-//! the damped normal equations `(JᵀJ + λ · diag(JᵀJ)) δ = -Jᵀr` (Marquardt's scaling,
-//! which makes the step invariant to the units of each parameter), accepts the step if
-//! the cost falls (then `λ /= 3`) and otherwise raises `λ` (`λ *= 4`).
-//!
-//! Bounds are handled by projection with a simple active set: a parameter that sits on a
-//! bound while the gradient pushes it outwards is held fixed for that iteration, and
-//! every trial point is clipped into the box. This is enough for the smooth, low
-//! dimensional fits sedof does (three to a dozen parameters); it is not a general
-//! constrained optimiser.
-//!
-//! Uncertainty: at the optimum the covariance is estimated as `s² (JᵀJ)⁻¹` over the free
-//! parameters, with `s² = Σ r² / (m - n_free)` (the usual linearised estimate for
-//! independent residuals of equal variance). Parameters on an active bound get no
-//! standard error (`None`). With exact (noise-free) data the covariance is ~0: it then
-//! measures the numerical floor of the fit, not an experimental error.
-//!
-//! ```
-//! use sedof_hill::lm::{minimize, Options, Residuals};
-//! // Fit y = a · exp(b · x) to exact data with a = 2, b = -1.5.
-//! struct Exp(Vec<(f64, f64)>);
-//! impl Residuals for Exp {
-//!     fn len(&self) -> usize { self.0.len() }
-//!     fn residuals(&self, p: &[f64], r: &mut [f64]) {
-//!         for (ri, (x, y)) in r.iter_mut().zip(&self.0) { *ri = p[0] * (p[1] * x).exp() - y; }
-//!     }
-//! }
-//! let data = (0..20).map(|i| { let x = 0.1 * i as f64; (x, 2.0 * (-1.5 * x).exp()) }).collect();
-//! let fit = minimize(&Exp(data), &[1.0, -1.0], &Options::default()).unwrap();
-//! assert!((fit.params[0] - 2.0).abs() < 1e-9 && (fit.params[1] + 1.5).abs() < 1e-9);
-//! ```
+//! The iteration of [`minimize`]: numerical or analytic Jacobian, normal equations,
+//! projected active set, damping schedule and stopping tests, then the covariance at the
+//! optimum. The linear algebra is in `linalg` (nalgebra's Cholesky).
 
 use std::fmt;
+
+use crate::linalg::{damped_step, invert_spd};
+use crate::{LmError, Options};
 
 /// A least-squares problem: `m` residuals of `n` parameters.
 pub trait Residuals {
@@ -49,62 +21,6 @@ pub trait Residuals {
     /// True when there are no residuals.
     fn is_empty(&self) -> bool {
         self.len() == 0
-    }
-}
-
-/// Solver settings. Setters check their argument at once.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Options {
-    /// Lower bounds (`None`: unbounded below); length `n` when given.
-    pub lower: Option<Vec<f64>>,
-    /// Upper bounds (`None`: unbounded above); length `n` when given.
-    pub upper: Option<Vec<f64>>,
-    /// Iteration limit.
-    pub max_iterations: usize,
-    /// Stop when an accepted step lowers the cost by less than `ftol` relative.
-    pub ftol: f64,
-    /// Stop when every parameter moves by less than `xtol · (|p| + xtol)`.
-    pub xtol: f64,
-    /// Stop when the largest projected gradient component, scaled by the parameter and
-    /// the cost, is below `gtol`.
-    pub gtol: f64,
-    /// Initial damping `λ`.
-    pub lambda0: f64,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Self { lower: None, upper: None, max_iterations: 200, ftol: 1e-15, xtol: 1e-13, gtol: 1e-14, lambda0: 1e-3 }
-    }
-}
-
-impl Options {
-    /// Sets box bounds; each `lower[i] <= upper[i]`.
-    pub fn bounds(mut self, lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, LmError> {
-        if lower.len() != upper.len() {
-            return Err(LmError::Input(format!(
-                "bounds: lower has {} entries, upper {}: must have one per parameter",
-                lower.len(),
-                upper.len()
-            )));
-        }
-        for (i, (l, u)) in lower.iter().zip(&upper).enumerate() {
-            if l.is_nan() || u.is_nan() || l > u {
-                return Err(LmError::Input(format!("bounds[{i}] = [{l}, {u}]: must satisfy lower <= upper")));
-            }
-        }
-        self.lower = Some(lower);
-        self.upper = Some(upper);
-        Ok(self)
-    }
-
-    /// Sets the iteration limit (`>= 1`).
-    pub fn max_iterations(mut self, n: usize) -> Result<Self, LmError> {
-        if n == 0 {
-            return Err(LmError::Input("max_iterations = 0: must be >= 1".into()));
-        }
-        self.max_iterations = n;
-        Ok(self)
     }
 }
 
@@ -168,39 +84,24 @@ pub struct Fit {
     pub termination: Termination,
 }
 
-/// Why no fit was produced.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum LmError {
-    /// Bad arguments (named in the message).
-    #[error("{0}")]
-    Input(String),
-    /// The residuals are not finite at the start point.
-    #[error("residuals are not finite at the start point {0:?}")]
-    NonFiniteStart(Vec<f64>),
-}
-
 /// Minimises `½ Σ r(p)²` from `p0` within the bounds of `opts`.
 pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<Fit, LmError> {
     let n = p0.len();
     let m = problem.len();
     if n == 0 {
-        return Err(LmError::Input("p0 is empty: need at least one parameter".into()));
+        return Err(LmError::EmptyStart);
     }
     if m == 0 {
-        return Err(LmError::Input("the problem has no residuals".into()));
+        return Err(LmError::NoResiduals);
     }
-    let lower = opts.lower.clone().unwrap_or_else(|| vec![f64::NEG_INFINITY; n]);
-    let upper = opts.upper.clone().unwrap_or_else(|| vec![f64::INFINITY; n]);
+    let lower = opts.lower().map(<[f64]>::to_vec).unwrap_or_else(|| vec![f64::NEG_INFINITY; n]);
+    let upper = opts.upper().map(<[f64]>::to_vec).unwrap_or_else(|| vec![f64::INFINITY; n]);
     if lower.len() != n || upper.len() != n {
-        return Err(LmError::Input(format!("bounds have {} entries but p0 has {n}: must match", lower.len())));
+        return Err(LmError::StartLength { bounds: lower.len(), params: n });
     }
     for i in 0..n {
         if !p0[i].is_finite() || p0[i] < lower[i] || p0[i] > upper[i] {
-            return Err(LmError::Input(format!(
-                "p0[{i}] = {}: must be finite and inside [{}, {}]",
-                p0[i], lower[i], upper[i]
-            )));
+            return Err(LmError::StartOutside { index: i, value: p0[i], lower: lower[i], upper: upper[i] });
         }
     }
     let mut p = p0.to_vec();
@@ -213,11 +114,11 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
     let mut jac = vec![0.0; m * n];
     let mut trial = vec![0.0; n];
     let mut r_trial = vec![0.0; m];
-    let mut lambda = opts.lambda0;
+    let mut lambda = opts.lambda0();
     let mut termination = Termination::Iterations;
     let mut iterations = 0;
     let mut free = vec![true; n];
-    while iterations < opts.max_iterations {
+    while iterations < opts.max_iterations() {
         iterations += 1;
         jacobian(problem, &p, &r, &lower, &upper, &mut jac);
         let (jtj, g) = normal_equations(&jac, &r, m, n);
@@ -226,7 +127,7 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
             free[i] = !((p[i] <= lower[i] && g[i] > 0.0) || (p[i] >= upper[i] && g[i] < 0.0));
         }
         let gmax = (0..n).filter(|&i| free[i]).map(|i| (g[i] * (p[i].abs() + 1.0)).abs()).fold(0.0, f64::max);
-        if cost == 0.0 || gmax <= opts.gtol * cost {
+        if cost == 0.0 || gmax <= opts.gtol() * cost {
             termination = Termination::Gradient;
             break;
         }
@@ -243,8 +144,8 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
             problem.residuals(&trial, &mut r_trial);
             let c = half_sum_sq(&r_trial);
             if c.is_finite() && c < cost {
-                let small_step = (0..n).all(|i| (trial[i] - p[i]).abs() <= opts.xtol * (p[i].abs() + opts.xtol));
-                let small_gain = (cost - c) <= opts.ftol * cost;
+                let small_step = (0..n).all(|i| (trial[i] - p[i]).abs() <= opts.xtol() * (p[i].abs() + opts.xtol()));
+                let small_gain = (cost - c) <= opts.ftol() * cost;
                 p.copy_from_slice(&trial);
                 r.copy_from_slice(&r_trial);
                 cost = c;
@@ -280,13 +181,7 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
     let k = idx.len();
     let ssr = 2.0 * cost;
     let covariance = if m > k && k > 0 {
-        let mut sub = vec![0.0; k * k];
-        for (a, &i) in idx.iter().enumerate() {
-            for (b, &j) in idx.iter().enumerate() {
-                sub[a * k + b] = jtj[i * n + j];
-            }
-        }
-        invert_spd(&sub, k).map(|inv| {
+        invert_spd(&jtj, n, &idx).map(|inv| {
             let s2 = ssr / (m - k) as f64;
             let mut cov = vec![0.0; n * n];
             for (a, &i) in idx.iter().enumerate() {
@@ -369,98 +264,6 @@ fn normal_equations(jac: &[f64], r: &[f64], m: usize, n: usize) -> (Vec<f64>, Ve
     (jtj, g)
 }
 
-/// Solves `(JᵀJ + λ diag(JᵀJ)) δ = -g` over the free parameters (others get `δ = 0`).
-fn damped_step(jtj: &[f64], g: &[f64], free: &[bool], lambda: f64) -> Option<Vec<f64>> {
-    let n = g.len();
-    let idx: Vec<usize> = (0..n).filter(|&i| free[i]).collect();
-    let k = idx.len();
-    let mut delta = vec![0.0; n];
-    if k == 0 {
-        return Some(delta);
-    }
-    let scale = idx.iter().map(|&i| jtj[i * n + i]).fold(0.0, f64::max);
-    let mut a = vec![0.0; k * k];
-    let mut b = vec![0.0; k];
-    for (u, &i) in idx.iter().enumerate() {
-        for (v, &j) in idx.iter().enumerate() {
-            a[u * k + v] = jtj[i * n + j];
-        }
-        // A floor keeps the scaling usable for a parameter the residuals barely see.
-        let d = jtj[i * n + i].max(1e-12 * scale).max(f64::MIN_POSITIVE);
-        a[u * k + u] += lambda * d;
-        b[u] = -g[i];
-    }
-    let x = cholesky_solve(&a, &b, k)?;
-    for (u, &i) in idx.iter().enumerate() {
-        delta[i] = x[u];
-    }
-    delta.iter().all(|d| d.is_finite()).then_some(delta)
-}
-
-/// Cholesky factor `L` of a symmetric positive definite `k × k` matrix.
-fn cholesky(a: &[f64], k: usize) -> Option<Vec<f64>> {
-    let mut l = vec![0.0; k * k];
-    for i in 0..k {
-        for j in 0..=i {
-            let mut s = a[i * k + j];
-            for p in 0..j {
-                s -= l[i * k + p] * l[j * k + p];
-            }
-            if i == j {
-                // Not positive (or NaN): not positive definite.
-                if s.is_nan() || s <= 0.0 {
-                    return None;
-                }
-                l[i * k + i] = s.sqrt();
-            } else {
-                l[i * k + j] = s / l[j * k + j];
-            }
-        }
-    }
-    Some(l)
-}
-
-fn cholesky_solve(a: &[f64], b: &[f64], k: usize) -> Option<Vec<f64>> {
-    let l = cholesky(a, k)?;
-    let mut y = b.to_vec();
-    for i in 0..k {
-        for p in 0..i {
-            y[i] -= l[i * k + p] * y[p];
-        }
-        y[i] /= l[i * k + i];
-    }
-    for i in (0..k).rev() {
-        for p in i + 1..k {
-            y[i] -= l[p * k + i] * y[p];
-        }
-        y[i] /= l[i * k + i];
-    }
-    Some(y)
-}
-
-/// Inverse of a symmetric positive definite matrix, column by column from its Cholesky
-/// factor. The matrix is equilibrated first (`D A D` with `D = diag(A)^-½`) so that
-/// parameters of very different units do not spoil the factorisation.
-fn invert_spd(a: &[f64], k: usize) -> Option<Vec<f64>> {
-    let d: Vec<f64> = (0..k).map(|i| a[i * k + i]).collect();
-    if d.iter().any(|x| x.is_nan() || *x <= 0.0) {
-        return None;
-    }
-    let s: Vec<f64> = d.iter().map(|x| 1.0 / x.sqrt()).collect();
-    let scaled: Vec<f64> = (0..k * k).map(|ij| a[ij] * s[ij / k] * s[ij % k]).collect();
-    let mut inv = vec![0.0; k * k];
-    let mut e = vec![0.0; k];
-    for j in 0..k {
-        e.iter_mut().for_each(|x| *x = 0.0);
-        e[j] = 1.0;
-        let col = cholesky_solve(&scaled, &e, k)?;
-        for i in 0..k {
-            inv[i * k + j] = col[i] * s[i] * s[j];
-        }
-    }
-    Some(inv)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -532,7 +335,7 @@ mod tests {
     #[test]
     fn an_active_bound_holds_the_parameter_and_drops_its_error() {
         let data = line_data();
-        let opts = Options::default().bounds(vec![-10.0, -10.0], vec![10.0, 1.5]).unwrap();
+        let opts = Options::default().with_bounds(vec![-10.0, -10.0], vec![10.0, 1.5]).unwrap();
         let fit = minimize(&Line(data.clone()), &[0.0, 0.0], &opts).unwrap();
         assert_eq!(fit.params[1], 1.5);
         assert_eq!(fit.at_bound, vec![false, true]);
@@ -546,12 +349,12 @@ mod tests {
     fn bad_arguments_are_named() {
         let e = minimize(&Rosenbrock, &[], &Options::default()).unwrap_err();
         assert!(e.to_string().contains("p0 is empty"));
-        let opts = Options::default().bounds(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
+        let opts = Options::default().with_bounds(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
         let e = minimize(&Rosenbrock, &[2.0, 0.5], &opts).unwrap_err();
         assert!(e.to_string().contains("p0[0] = 2"), "{e}");
-        let e = Options::default().bounds(vec![1.0], vec![0.0]).unwrap_err();
+        let e = Options::default().with_bounds(vec![1.0], vec![0.0]).unwrap_err();
         assert!(e.to_string().contains("bounds[0] = [1, 0]"), "{e}");
-        assert!(Options::default().max_iterations(0).is_err());
+        assert!(Options::default().with_max_iterations(0).is_err());
     }
 
     #[test]
@@ -571,5 +374,75 @@ mod tests {
         }
         let fit = minimize(&RosenJ, &[-1.2, 1.0], &Options::default()).unwrap();
         assert!((fit.params[0] - 1.0).abs() < 1e-10 && (fit.params[1] - 1.0).abs() < 1e-10);
+    }
+
+    /// `r_i = a + b - y_i`: the two columns of the Jacobian are equal, so only `a + b`
+    /// is determined (rank 1 of 2).
+    struct SumOnly(Vec<f64>);
+    impl Residuals for SumOnly {
+        fn len(&self) -> usize {
+            self.0.len()
+        }
+        fn residuals(&self, p: &[f64], r: &mut [f64]) {
+            for (ri, y) in r.iter_mut().zip(&self.0) {
+                *ri = p[0] + p[1] - y;
+            }
+        }
+    }
+
+    #[test]
+    fn a_rank_deficient_jacobian_reaches_the_minimum_without_a_covariance() {
+        let y = vec![2.9, 3.1, 3.05, 2.95];
+        let fit = minimize(&SumOnly(y.clone()), &[0.0, 0.0], &Options::default()).unwrap();
+        let mean = y.iter().sum::<f64>() / y.len() as f64;
+        assert!((fit.params[0] + fit.params[1] - mean).abs() < 1e-10, "{:?}", fit.params);
+        // The damped steps are symmetric in a and b: the split stays even.
+        assert!((fit.params[0] - fit.params[1]).abs() < 1e-10, "{:?}", fit.params);
+        let ssr: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
+        assert!((2.0 * fit.cost - ssr).abs() < 1e-12);
+        assert!(fit.termination.converged(), "{}", fit.termination);
+        // JᵀJ is singular: no covariance, no standard errors, no panic.
+        assert_eq!(fit.covariance, None);
+        assert_eq!(fit.std_errors, vec![None, None]);
+    }
+
+    #[test]
+    fn both_bounds_active_pin_the_parameters_to_the_corner() {
+        // The unconstrained optimum (≈ 1, 2) lies outside the box [0, 0.5] × [0, 1.2].
+        let opts = Options::default().with_bounds(vec![0.0, 0.0], vec![0.5, 1.2]).unwrap();
+        let fit = minimize(&Line(line_data()), &[0.25, 0.6], &opts).unwrap();
+        assert_eq!(fit.params, vec![0.5, 1.2]);
+        assert_eq!(fit.at_bound, vec![true, true]);
+        assert_eq!(fit.std_errors, vec![None, None]);
+    }
+
+    #[test]
+    fn start_errors_carry_their_values() {
+        assert_eq!(minimize(&Rosenbrock, &[], &Options::default()).unwrap_err(), LmError::EmptyStart);
+        assert_eq!(minimize(&SumOnly(vec![]), &[1.0, 1.0], &Options::default()).unwrap_err(), LmError::NoResiduals);
+        let opts = Options::default().with_bounds(vec![0.0], vec![1.0]).unwrap();
+        let e = minimize(&Rosenbrock, &[0.5, 0.5], &opts).unwrap_err();
+        assert_eq!(e, LmError::StartLength { bounds: 1, params: 2 });
+        assert_eq!(e.to_string(), "bounds have 1 entries but p0 has 2: must match");
+        let e = minimize(&Rosenbrock, &[f64::NAN, 0.5], &Options::default()).unwrap_err();
+        assert!(matches!(e, LmError::StartOutside { index: 0, value, .. } if value.is_nan()), "{e:?}");
+        struct Bad;
+        impl Residuals for Bad {
+            fn len(&self) -> usize {
+                1
+            }
+            fn residuals(&self, _p: &[f64], r: &mut [f64]) {
+                r[0] = f64::INFINITY;
+            }
+        }
+        assert_eq!(minimize(&Bad, &[3.0], &Options::default()).unwrap_err(), LmError::NonFiniteStart(vec![3.0]));
+    }
+
+    #[test]
+    fn the_iteration_limit_is_reported() {
+        let opts = Options::default().with_max_iterations(2).unwrap();
+        let fit = minimize(&Rosenbrock, &[-1.2, 1.0], &opts).unwrap();
+        assert_eq!((fit.iterations, fit.termination), (2, Termination::Iterations));
+        assert!(!fit.termination.converged());
     }
 }
