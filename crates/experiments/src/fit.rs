@@ -348,6 +348,17 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
             return Err(FitError::Invalid(format!("--param {}: given twice", p.path)));
         }
     }
+    let lower: Vec<f64> = params.iter().map(|p| p.lower).collect();
+    let upper: Vec<f64> = params.iter().map(|p| p.upper).collect();
+    // Checked before any simulation runs. Simulations carry tolerance-level noise: stop
+    // well above round-off.
+    let lm_opts = lm::Options::default()
+        .with_bounds(lower, upper)
+        .and_then(|o| o.with_max_iterations(opts.max_iterations))
+        .and_then(|o| o.with_ftol(opts.ftol))
+        .and_then(|o| o.with_xtol(opts.xtol))
+        .and_then(|o| o.with_gtol(1e-10))
+        .map_err(|e| FitError::Invalid(e.to_string()))?;
     let x0: Vec<f64> = params.iter().map(|p| p.start).collect();
     let control = Control { cancel: opts.cancel.clone() };
     let probe = Model { cases, params, threads: opts.threads, points: 0, progress: opts.progress, control };
@@ -358,16 +369,6 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
     let (before, rms_before) = errors_of(cases, &start).map_err(FitError::Start)?;
     let points = before.iter().map(|c| c.points).sum();
     let model = Model { points, ..probe };
-    let lower: Vec<f64> = params.iter().map(|p| p.lower).collect();
-    let upper: Vec<f64> = params.iter().map(|p| p.upper).collect();
-    // Simulations carry tolerance-level noise: stop well above round-off.
-    let lm_opts = lm::Options::default()
-        .with_bounds(lower, upper)
-        .and_then(|o| o.with_max_iterations(opts.max_iterations))
-        .and_then(|o| o.with_ftol(opts.ftol))
-        .and_then(|o| o.with_xtol(opts.xtol))
-        .and_then(|o| o.with_gtol(1e-10))
-        .map_err(|e| FitError::Invalid(e.to_string()))?;
     let res = lm::minimize(&model, &x0, &lm_opts);
     // Cancelled evaluations look like failed points to the solver, which then stalls (or
     // refuses the start) at once; report the interruption instead.
@@ -414,6 +415,24 @@ mod tests {
         let p = Param { path: "muscle.f_ae_max".into(), start: 30.0, lower: 1.0, upper: 100.0 };
         let w = with_params(&v, &[p], &[31.5]).unwrap();
         assert_eq!(value_at(&w, "muscle.f_ae_max"), Some(31.5));
+    }
+
+    #[test]
+    fn solver_settings_are_refused_before_any_simulation() {
+        // The scenario is empty: reaching a simulation would fail differently.
+        let data = crate::data::Dataset::parse("i100.dat".as_ref(), "time\tforce\n0\t1\n0.1\t2\n").unwrap();
+        let cases = [Case { scenario: json!({}), data, lift_off: false }];
+        let params = [Param { path: "muscle.f_ae_max".into(), start: 30.0, lower: 1.0, upper: 100.0 }];
+        let opts = FitOptions { ftol: -1.0, ..FitOptions::default() };
+        match fit(&cases, &params, &opts) {
+            Err(FitError::Invalid(m)) => assert_eq!(m, "ftol = -1: must be finite and >= 0"),
+            other => panic!("expected an invalid ftol, got {other:?}"),
+        }
+        let opts = FitOptions { max_iterations: 0, ..FitOptions::default() };
+        match fit(&cases, &params, &opts) {
+            Err(FitError::Invalid(m)) => assert_eq!(m, "max_iterations = 0: must be >= 1"),
+            other => panic!("expected an invalid max_iterations, got {other:?}"),
+        }
     }
 
     #[test]
