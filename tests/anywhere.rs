@@ -180,7 +180,7 @@ fn no_progress_bar_off_a_terminal_and_one_on_it() {
     }
     // On a terminal (`script` provides one), the bar is drawn, then cleared before the line.
     let cmd = format!("'{}' {}", env!("CARGO_BIN_EXE_sedof"), args.join(" "));
-    let Ok(o) = Command::new("script").args(["-qec", &cmd, "/dev/null"]).current_dir(dir.path()).output() else {
+    let Some(o) = on_terminal(dir.path(), &cmd) else {
         eprintln!("no `script` here: terminal check skipped");
         return;
     };
@@ -189,11 +189,7 @@ fn no_progress_bar_off_a_terminal_and_one_on_it() {
     assert!(screen.contains("% of the simulated time"), "a bar on the terminal: {screen:?}");
     assert!(screen.contains("wrote /dev/null (1000001 samples, completed, "), "{screen:?}");
     // With -q, nothing on the terminal either.
-    let o = Command::new("script")
-        .args(["-qec", &format!("{cmd} -q"), "/dev/null"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
+    let o = on_terminal(dir.path(), &format!("{cmd} -q")).unwrap();
     assert!(String::from_utf8_lossy(&o.stdout).trim().is_empty(), "{:?}", String::from_utf8_lossy(&o.stdout));
 }
 

@@ -87,3 +87,10 @@ pub fn named_temporaries(dir: &Path) -> Vec<String> {
         .filter(|n| n.starts_with(".sedof-"))
         .collect()
 }
+
+/// Runs a shell command line in `dir` with a terminal as its stdin/stdout/stderr
+/// (util-linux `script`); what the terminal showed is the returned stdout. `None` where
+/// `script` is missing (callers skip their terminal check then).
+pub fn on_terminal(dir: &Path, cmd: &str) -> Option<Output> {
+    Command::new("script").args(["-qec", cmd, "/dev/null"]).current_dir(dir).output().ok()
+}

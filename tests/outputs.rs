@@ -110,7 +110,7 @@ fn mcap_on_a_terminal_is_refused() {
     // `script` gives the command a terminal as stdout; skipped where it is missing.
     let dir = tempfile::tempdir().unwrap();
     let cmd = format!("'{}' run '{}' -o -", env!("CARGO_BIN_EXE_sedof"), s(&scenario("quick-release.json")));
-    let Ok(o) = Command::new("script").args(["-qec", &cmd, "/dev/null"]).current_dir(dir.path()).output() else {
+    let Some(o) = on_terminal(dir.path(), &cmd) else {
         eprintln!("mcap_on_a_terminal_is_refused: no `script` here, skipped");
         return;
     };
