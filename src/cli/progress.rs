@@ -4,7 +4,7 @@
 //! closing line.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sedof_core::integrate::Sink;
+use sedof_core::integrate::{Flow, Report, Sink};
 use sedof_core::problem::Sample;
 use std::io::{self, IsTerminal};
 use std::time::{Duration, Instant};
@@ -26,13 +26,6 @@ impl Progress {
     /// not a terminal) turns it off.
     pub fn new(duration: f64, quiet: bool) -> Self {
         Self { enabled: !quiet && io::stderr().is_terminal(), started: Instant::now(), duration, bar: None, seen: 0 }
-    }
-
-    /// Removes the bar (before the closing line is printed).
-    pub fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
     }
 
     fn update(&mut self, t: f64) {
@@ -57,11 +50,18 @@ impl Progress {
 }
 
 impl Sink for Progress {
-    fn sample(&mut self, s: &Sample) -> io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
         self.seen += 1;
         // The clock is read every 64 samples: cheap next to writing them.
         if self.enabled && self.seen % 64 == 1 {
             self.update(s.s.t);
+        }
+        Ok(Flow::Continue)
+    }
+    /// Removes the bar (before the closing line is printed).
+    fn finish(&mut self, _: &Report) -> io::Result<()> {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
         }
         Ok(())
     }

@@ -12,16 +12,14 @@ use super::{load, summary};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
-use sedof_core::integrate::{self, Control, RunError};
+use sedof_core::integrate::{self, Control, RunError, Tee};
 use sedof_output::atomic::AtomicFile;
 use sedof_output::csv::CsvSink;
-use sedof_output::mcap::{self, McapOptions, McapSink, RunInfo, ScenarioFile};
-use sedof_output::Tee;
+use sedof_output::mcap::{self, McapOptions, McapSink, ScenarioFile};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Instant;
 
 /// MCAP chunk compression.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -212,13 +210,17 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         args.scenario.file_name().map_or_else(|| "scenario.json".to_string(), |n| n.to_string_lossy().into_owned());
     let attachment_name =
         if attachment_name.ends_with(".json") { attachment_name } else { format!("{attachment_name}.json") };
-    let options = McapOptions { compression: args.compression.into(), ..McapOptions::default() };
+    let options = McapOptions {
+        compression: args.compression.into(),
+        record_timing: args.record_timing,
+        ..McapOptions::default()
+    };
     let mut mcap = match &mcap_target {
         Some(t) => {
             let at = |e: std::io::Error| CliError::runtime(anyhow!("-o {}: {e}", t.arg()));
             let file = t.open().map_err(at)?;
             let scenario_file = ScenarioFile { name: &attachment_name, bytes: text.as_bytes() };
-            Some(McapSink::new(file, &problem, Some(scenario_file), &options).map_err(at)?)
+            Some(McapSink::new(file, Some(scenario_file), &options).map_err(at)?)
         }
         None => None,
     };
@@ -229,40 +231,20 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         ),
         None => None,
     };
-    let started = Instant::now();
     let mut progress = Progress::new(problem.scenario.duration, args.quiet);
-    let report = {
-        let mut tee = Tee::new();
-        if let Some(m) = mcap.as_mut() {
-            tee.push(m);
-        }
-        if let Some(c) = csv.as_mut() {
-            tee.push(c);
-        }
-        tee.push(&mut progress);
-        integrate::run(&problem, &mut tee, &Control { cancel: Some(cancel) })
-    };
-    progress.finish();
-    let wall = started.elapsed().as_secs_f64();
-    // A sink that failed to write (full disk, lost folder) leaves no file behind: its
-    // temporary file is removed when the sink is dropped.
-    let keep = !matches!(report.outcome, Err(RunError::Output(_))) && report.samples > 0;
-    if let (Some(m), Some(t)) = (mcap, &mcap_target) {
-        if keep {
-            let info = RunInfo {
-                report: &report,
-                expected_samples: problem.scenario.sample_count(),
-                version: env!("CARGO_PKG_VERSION"),
-                wall_time_s: args.record_timing.then_some(wall),
-            };
-            m.commit(&info).map_err(|e| CliError::runtime(anyhow!("-o {}: {e}", t.arg())))?;
-        }
+    // The sinks observe the run from its header to its report: each output appears
+    // under its name in its own `finish` when the run is worth keeping (samples, and no
+    // failed write), or leaves nothing behind.
+    let mut tee = Tee::new();
+    if let Some(m) = mcap.as_mut() {
+        tee.push(m);
     }
-    if let (Some(c), Some(t)) = (csv, &csv_target) {
-        if keep {
-            c.commit().map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?;
-        }
+    if let Some(c) = csv.as_mut() {
+        tee.push(c);
     }
+    tee.push(&mut progress);
+    let report = integrate::run(&problem, &mut tee, &Control { cancel: Some(cancel) });
+    let wall = report.wall_time_s;
     if args.json {
         println!(
             "{}",

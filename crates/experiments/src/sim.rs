@@ -56,9 +56,9 @@ impl SimError {
 struct TraceSink(Vec<TracePoint>);
 
 impl Sink for TraceSink {
-    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<sedof_core::integrate::Flow> {
         self.0.push(TracePoint { t: s.s.t, f_m: s.s.f_m, v_m: s.s.v_m });
-        Ok(())
+        Ok(sedof_core::integrate::Flow::Continue)
     }
 }
 

@@ -55,7 +55,7 @@
 //! the criterion, or fails, is kept and reported as not settled, and never enters a fit.
 
 use sedof_core::analytic::HillParams;
-use sedof_core::integrate::{self, Control, RunError, Sink};
+use sedof_core::integrate::{self, Control, Flow, RunError, Sink, Tee};
 use sedof_core::laws::{ForceLength, ForceLengthLaw, SerialElastic};
 use sedof_core::model::activation::{Drive, Signal};
 use sedof_core::problem::{Problem, Sample, SetupError};
@@ -442,7 +442,7 @@ pub struct SteadyPoint {
     pub note: Option<String>,
 }
 
-/// A sink that watches the run and raises the run's cancel flag once it has settled.
+/// A sink that watches the run and, once it has settled, stops it (its verdict).
 struct SettleSink {
     start: f64,
     settle: Settle,
@@ -452,8 +452,6 @@ struct SettleSink {
     lows: VecDeque<(f64, f64)>,
     /// Samples of the window no later sample exceeds (front: the maximum).
     highs: VecDeque<(f64, f64)>,
-    flag: Arc<AtomicBool>,
-    user: Option<Arc<AtomicBool>>,
     /// The criterion reads sample 0, `every`, `2·every`, ...
     every: u64,
     /// Index of the next sample.
@@ -464,22 +462,19 @@ struct SettleSink {
 }
 
 impl Sink for SettleSink {
-    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<Flow> {
         if self.settled {
-            return Ok(());
-        }
-        if self.user.as_ref().is_some_and(|u| u.load(Ordering::Relaxed)) {
-            self.flag.store(true, Ordering::Relaxed);
+            return Ok(Flow::Stop);
         }
         let k = self.k;
         self.k += 1;
         if !k.is_multiple_of(self.every) {
-            return Ok(());
+            return Ok(Flow::Continue);
         }
         self.last = Some(*s);
         let t = s.s.t;
         if t < self.start {
-            return Ok(());
+            return Ok(Flow::Continue);
         }
         let x = if self.mode.measures_velocity() { s.s.v_m } else { s.s.f_m };
         // Sliding-window minimum and maximum over [t - window, t] (a sliver of slack for
@@ -502,16 +497,16 @@ impl Sink for SettleSink {
             self.highs.pop_front();
         }
         if t - self.start + tol < self.settle.window {
-            return Ok(());
+            return Ok(Flow::Continue);
         }
         let (lo, hi) = (self.lows.front().map_or(x, |p| p.1), self.highs.front().map_or(x, |p| p.1));
         let scale = x.abs().max(self.floor);
         self.spread = (hi - lo) / scale;
         if hi - lo <= self.settle.rtol * scale {
             self.settled = true;
-            self.flag.store(true, Ordering::Relaxed);
+            return Ok(Flow::Stop);
         }
-        Ok(())
+        Ok(Flow::Continue)
     }
 }
 
@@ -551,7 +546,6 @@ pub fn run_job_with(
             })
         }
     };
-    let flag = Arc::new(AtomicBool::new(false));
     let floor = if job.mode.measures_velocity() { 1e-3 * setup.v_max() } else { 1e-3 * setup.f_m0 };
     let mut sink = SettleSink {
         start: HOLD,
@@ -560,20 +554,19 @@ pub fn run_job_with(
         floor,
         lows: VecDeque::new(),
         highs: VecDeque::new(),
-        flag: flag.clone(),
-        user: user_cancel.clone(),
         every: setup.samples_per_settle_sample(settle, record),
         k: 0,
         settled: false,
         last: None,
         spread: f64::NAN,
     };
+    // Settling is the settle sink's verdict (RunError::Stopped); Ctrl-C is the run
+    // control's (RunError::Interrupted).
     let report = {
-        let mut tee = Pair(&mut sink, extra);
-        integrate::run(&problem, &mut tee, &Control { cancel: Some(flag) })
+        let mut tee = Tee::new().with(&mut sink).with(extra);
+        integrate::run(&problem, &mut tee, &Control { cancel: user_cancel })
     };
-    let user_stopped = user_cancel.is_some_and(|u| u.load(Ordering::Relaxed));
-    if !sink.settled && user_stopped {
+    if !sink.settled && matches!(report.outcome, Err(RunError::Interrupted { .. })) {
         return Err(HillError::Interrupted);
     }
     let last = sink.last.or(report.last);
@@ -587,28 +580,10 @@ pub fn run_job_with(
             "not settled within settle.max_duration = {} s (spread {:.3e} > rtol {:.1e})",
             settle.max_duration, sink.spread, settle.rtol
         )),
-        (Err(RunError::Interrupted { .. }), false) => Some("interrupted".into()),
+        (Err(RunError::Interrupted { .. } | RunError::Stopped { .. }), false) => Some("interrupted".into()),
         (Err(e), false) => Some(format!("run failed: {e}")),
     };
     Ok(SteadyPoint { job: *job, f_m, v_m, kappa_eff, settled: sink.settled, t, spread: sink.spread, note })
-}
-
-/// Forwards to two sinks.
-struct Pair<'a>(&'a mut dyn Sink, &'a mut dyn Sink);
-
-impl Sink for Pair<'_> {
-    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
-        self.0.sample(s)?;
-        self.1.sample(s)
-    }
-    fn step(&mut self, s: &integrate::StepRecord) -> std::io::Result<()> {
-        self.0.step(s)?;
-        self.1.step(s)
-    }
-    fn event(&mut self, e: &sedof_core::problem::Event) -> std::io::Result<()> {
-        self.0.event(e)?;
-        self.1.event(e)
-    }
 }
 
 /// One recorded output sample of a sweep run (what the sweep MCAP stores).
@@ -639,7 +614,7 @@ pub struct Trace {
 struct TraceSink(Vec<Trace>);
 
 impl Sink for TraceSink {
-    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<Flow> {
         let m = &s.s;
         self.0.push(Trace {
             t: m.t,
@@ -652,7 +627,7 @@ impl Sink for TraceSink {
             f_ae: m.f_ae,
             kappa_eff: s.kappa_eff,
         });
-        Ok(())
+        Ok(Flow::Continue)
     }
 }
 

@@ -17,7 +17,7 @@ use sedof_core::integrate::{self, Control, NullSink, Sink, VecSink};
 use sedof_core::problem::Problem;
 use sedof_core::scenario::Scenario;
 use sedof_output::csv::CsvSink;
-use sedof_output::mcap::{Compression, McapOptions, McapSink, RunInfo, ScenarioFile};
+use sedof_output::mcap::{Compression, McapOptions, McapSink, ScenarioFile};
 use std::fs::File;
 use std::hint::black_box;
 use std::io::BufWriter;
@@ -31,19 +31,11 @@ fn scenario_path() -> PathBuf {
 fn mcap_run(problem: &Problem, text: &str, path: &Path, compression: Compression) -> (u64, u64, u64) {
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let sf = ScenarioFile { name: "quick-release.json", bytes: text.as_bytes() };
-    let mut sink =
-        McapSink::new(file, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
+    let mut sink = McapSink::new(file, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
     let report = integrate::run(problem, &mut sink, &Control::default());
     assert!(report.outcome.is_ok());
-    let messages = sink.messages();
-    let info = RunInfo {
-        report: &report,
-        expected_samples: problem.scenario.sample_count(),
-        version: "bench",
-        wall_time_s: None,
-    };
-    let (w, payload) = sink.finish_counted(&info).unwrap();
-    drop(w);
+    let (messages, payload) = (sink.messages(), sink.payload_bytes());
+    drop(sink.into_kept().expect("the run is kept"));
     (messages, payload, std::fs::metadata(path).unwrap().len())
 }
 
@@ -53,31 +45,26 @@ fn mcap_run(problem: &Problem, text: &str, path: &Path, compression: Compression
 fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, compression: Compression) -> u64 {
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let sf = ScenarioFile { name: "quick-release.json", bytes: text.as_bytes() };
-    let mut sink =
-        McapSink::new(file, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
+    let mut sink = McapSink::new(file, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
+    sink.begin(problem.header()).unwrap();
     // Interleave as a run does: an event, then each step with the samples it covers.
     let mut samples = recorded.samples.iter().peekable();
     for e in &recorded.events {
-        sink.event(e).unwrap();
+        let _ = sink.event(e).unwrap();
     }
     for st in &recorded.steps {
         while let Some(s) = samples.next_if(|s| s.s.t <= st.t) {
-            sink.sample(s).unwrap();
+            let _ = sink.sample(s).unwrap();
         }
-        sink.step(st).unwrap();
+        let _ = sink.step(st).unwrap();
     }
     for s in samples {
-        sink.sample(s).unwrap();
+        let _ = sink.sample(s).unwrap();
     }
     let report = integrate::run(problem, &mut NullSink, &Control::default());
-    let info = RunInfo {
-        report: &report,
-        expected_samples: problem.scenario.sample_count(),
-        version: "bench",
-        wall_time_s: None,
-    };
     let messages = sink.messages();
-    drop(sink.finish(&info).unwrap());
+    sink.finish(&report).unwrap();
+    drop(sink.into_kept().expect("the run is kept"));
     messages
 }
 
@@ -98,7 +85,6 @@ fn logging(c: &mut Criterion) {
         b.iter(|| {
             let mut sink = CsvSink::create(&csv_path).unwrap();
             let r = integrate::run(&problem, &mut sink, &Control::default());
-            sink.commit().unwrap();
             black_box(r.samples)
         })
     });

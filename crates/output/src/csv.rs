@@ -6,7 +6,7 @@
 
 use crate::atomic::AtomicFile;
 use crate::number::write_shortest;
-use sedof_core::integrate::Sink;
+use sedof_core::integrate::{Flow, Report, Sink};
 use sedof_core::problem::{column_header, Sample};
 use std::io::{self, Write};
 use std::path::Path;
@@ -104,10 +104,11 @@ pub fn row(s: &Sample) -> [Option<f64>; 38] {
     ]
 }
 
-/// Writes samples as CSV into an [`AtomicFile`].
+/// Writes samples as CSV into an [`AtomicFile`]; the file appears under its name when the
+/// run finishes worth keeping ([`Report::worth_keeping`]), else it is dropped.
 #[derive(Debug)]
 pub struct CsvSink {
-    file: AtomicFile,
+    file: Option<AtomicFile>,
     line: Vec<u8>,
     rows: u64,
 }
@@ -121,22 +122,17 @@ impl CsvSink {
     /// Writes into `file` (a path, standard output, a device) and writes the header.
     pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
         writeln!(file, "{}", header())?;
-        Ok(Self { file, line: Vec::with_capacity(512), rows: 0 })
+        Ok(Self { file: Some(file), line: Vec::with_capacity(512), rows: 0 })
     }
 
     /// Rows written.
     pub fn rows(&self) -> u64 {
         self.rows
     }
-
-    /// Finishes the file under its final name.
-    pub fn commit(self) -> io::Result<()> {
-        self.file.commit()
-    }
 }
 
 impl Sink for CsvSink {
-    fn sample(&mut self, s: &Sample) -> io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
         self.line.clear();
         for (i, v) in row(s).iter().enumerate() {
             if i > 0 {
@@ -148,7 +144,15 @@ impl Sink for CsvSink {
         }
         self.line.push(b'\n');
         self.rows += 1;
-        self.file.write_all(&self.line)
+        let file = self.file.as_mut().ok_or_else(|| io::Error::other("CSV output already finished"))?;
+        file.write_all(&self.line)?;
+        Ok(Flow::Continue)
+    }
+    fn finish(&mut self, report: &Report) -> io::Result<()> {
+        match self.file.take() {
+            Some(f) if report.worth_keeping() => f.commit(),
+            _ => Ok(()),
+        }
     }
 }
 

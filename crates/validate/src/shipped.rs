@@ -35,9 +35,9 @@ const INTEGRATOR_TESTS: &str =
 struct Trajectory(Vec<[f64; 2]>);
 
 impl Sink for Trajectory {
-    fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+    fn sample(&mut self, s: &Sample) -> std::io::Result<sedof_core::integrate::Flow> {
         self.0.push([s.s.l_m, s.s.l_se]);
-        Ok(())
+        Ok(sedof_core::integrate::Flow::Continue)
     }
 }
 

@@ -1,23 +1,25 @@
 //! The phase loop and the per-step bookkeeping shared by every backend.
 
-use super::{explicit, implicit, Control, Report, RunError, Sink, StateReport, Stats, StepRecord};
+use super::{explicit, implicit, Control, Flow, Report, RunError, Sink, StateReport, Stats, StepRecord};
 use crate::model::activation::{ActivationDynamics, Drive};
 use crate::problem::{EventTotals, Impossible, Phase, Problem, Sample, Snapshot};
 use crate::scenario::{grid_count, Method};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-/// Runs `problem` to its duration (or to the first failure), streaming into `sink`.
+/// Runs `problem` to its duration (or to the first failure or stop verdict), streaming
+/// into `sink`: `begin` with the problem's header, the samples, steps and events, then
+/// `finish` with the report, which is returned.
 pub fn run(problem: &Problem, sink: &mut dyn Sink, control: &Control) -> Report {
     let method = problem.scenario.solver.method;
     let mut d = Driver::new(problem, sink, control);
-    let outcome = d.run_all();
+    let outcome = d.sink.begin(problem.header()).map_err(RunError::from).and_then(|()| d.run_all());
     if let Err(e) = &outcome {
         if d.last.is_none() || !matches!(e, RunError::Output(_)) {
             d.last = Some(d.last_state_sample());
         }
     }
-    Report {
+    let mut report = Report {
         outcome,
         method,
         stats: d.stats,
@@ -26,7 +28,12 @@ pub fn run(problem: &Problem, sink: &mut dyn Sink, control: &Control) -> Report 
         last: d.last,
         max_residual: d.max_residual,
         max_energy_term: d.max_term,
+        wall_time_s: d.started.elapsed().as_secs_f64(),
+    };
+    if let Err(e) = d.sink.finish(&report) {
+        report.outcome = Err(RunError::Output(e));
     }
+    report
 }
 
 /// Bookkeeping shared by the backends: grid, budgets, checks, sinks.
@@ -53,6 +60,8 @@ pub(super) struct Driver<'a> {
     pub last_phase: Option<Phase>,
     /// Set after an `auto` switch until the next step is reported.
     pub switched: bool,
+    /// A sink asked to stop: the run ends at the next budget check (after this step).
+    stop_asked: bool,
     /// Scratch buffer for interpolated states.
     pub scratch: Vec<f64>,
 }
@@ -79,6 +88,7 @@ impl<'a> Driver<'a> {
             last_y: Vec::new(),
             last_phase: None,
             switched: false,
+            stop_asked: false,
             scratch: Vec::new(),
         }
     }
@@ -135,7 +145,8 @@ impl<'a> Driver<'a> {
         for e in events.drain(..) {
             self.ev.add(&e);
             self.events += 1;
-            self.sink.event(&e)?;
+            let flow = self.sink.event(&e)?;
+            self.heed(flow);
         }
         Ok(())
     }
@@ -175,6 +186,11 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
+    /// Remembers a sink's verdict to stop.
+    fn heed(&mut self, flow: Flow) {
+        self.stop_asked |= flow == Flow::Stop;
+    }
+
     fn emit(&mut self, mut s: Sample, tk: f64) -> Result<(), RunError> {
         s.s.t = tk;
         let term = [s.w_m, s.w_ae, s.q_pde, s.q_sde, s.e_se - self.p.e_se0(), s.q_events]
@@ -182,7 +198,8 @@ impl<'a> Driver<'a> {
             .fold(0.0f64, |m, x| m.max(x.abs()));
         self.max_term = self.max_term.max(term);
         self.max_residual = self.max_residual.max(s.residual.abs());
-        self.sink.sample(&s)?;
+        let flow = self.sink.sample(&s)?;
+        self.heed(flow);
         self.k += 1;
         Ok(())
     }
@@ -236,7 +253,8 @@ impl<'a> Driver<'a> {
             rejected: self.stats.rejected,
             switched: std::mem::take(&mut self.switched),
         };
-        self.sink.step(&rec)?;
+        let flow = self.sink.step(&rec)?;
+        self.heed(flow);
         self.check_budgets(ph, t, y)
     }
 
@@ -312,7 +330,7 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
-    /// Step, wall-clock and cancel checks.
+    /// Step, wall-clock, cancel and stop-verdict checks.
     pub fn check_budgets(&mut self, ph: &Phase, t: f64, y: &[f64]) -> Result<(), RunError> {
         let opts = &self.p.scenario.solver;
         if self.stats.steps + self.stats.rejected >= opts.max_steps {
@@ -329,6 +347,9 @@ impl<'a> Driver<'a> {
             if flag.load(Ordering::Relaxed) {
                 return Err(RunError::Interrupted { t });
             }
+        }
+        if self.stop_asked {
+            return Err(RunError::Stopped { t });
         }
         Ok(())
     }

@@ -15,65 +15,17 @@
 mod driver;
 mod explicit;
 mod implicit;
+mod sink;
 
 pub use driver::run;
+pub use sink::{Flow, NullSink, Sink, Tee, VecSink};
 
-use crate::problem::{Event, Sample, Snapshot};
+use crate::problem::{Sample, Snapshot};
 use crate::scenario::Method;
 use std::fmt;
 use std::io;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-
-/// Where a run's output goes. Sinks only read.
-pub trait Sink {
-    /// One grid sample.
-    fn sample(&mut self, sample: &Sample) -> io::Result<()>;
-    /// One accepted integrator step.
-    fn step(&mut self, _step: &StepRecord) -> io::Result<()> {
-        Ok(())
-    }
-    /// One handled discontinuity.
-    fn event(&mut self, _event: &Event) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-/// A sink that keeps nothing (for `--no-output` runs and benchmarks).
-#[derive(Debug, Default)]
-pub struct NullSink;
-
-impl Sink for NullSink {
-    fn sample(&mut self, _: &Sample) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-/// Keeps every sample in memory (tests and small sweeps).
-#[derive(Debug, Default)]
-pub struct VecSink {
-    /// Samples in order.
-    pub samples: Vec<Sample>,
-    /// Accepted steps in order.
-    pub steps: Vec<StepRecord>,
-    /// Events in order.
-    pub events: Vec<Event>,
-}
-
-impl Sink for VecSink {
-    fn sample(&mut self, s: &Sample) -> io::Result<()> {
-        self.samples.push(*s);
-        Ok(())
-    }
-    fn step(&mut self, s: &StepRecord) -> io::Result<()> {
-        self.steps.push(*s);
-        Ok(())
-    }
-    fn event(&mut self, e: &Event) -> io::Result<()> {
-        self.events.push(e.clone());
-        Ok(())
-    }
-}
 
 /// One accepted step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,6 +186,12 @@ pub enum RunError {
         /// Time in s.
         t: f64,
     },
+    /// A sink's verdict ended the run (e.g. a steady state was reached; see [`Flow`]).
+    #[error("stopped by an observer at t = {t:.9} s")]
+    Stopped {
+        /// Time in s.
+        t: f64,
+    },
     /// A sink failed to write.
     #[error("writing output: {0}")]
     Output(#[from] io::Error),
@@ -250,7 +208,8 @@ impl RunError {
             | RunError::StepBudget { t, .. }
             | RunError::WallBudget { t, .. }
             | RunError::Solver { t, .. }
-            | RunError::Interrupted { t } => Some(*t),
+            | RunError::Interrupted { t }
+            | RunError::Stopped { t } => Some(*t),
             RunError::Output(_) => None,
         }
     }
@@ -268,6 +227,7 @@ impl RunError {
             RunError::WallBudget { .. } => "wall_time_budget",
             RunError::Solver { .. } => "solver_failure",
             RunError::Interrupted { .. } => "interrupted",
+            RunError::Stopped { .. } => "stopped",
             RunError::Output(_) => "output_error",
         }
     }
@@ -292,9 +252,24 @@ pub struct Report {
     pub max_residual: f64,
     /// Largest magnitude among the balance terms over the samples, in J.
     pub max_energy_term: f64,
+    /// Wall-clock time of the run in s (from the sink's `begin` to the end of the last
+    /// step, `finish` excluded).
+    pub wall_time_s: f64,
 }
 
 impl Report {
+    /// Whether file outputs should appear: the run produced samples, and no output
+    /// failed (a failed write leaves no file behind; a solver failure or an interrupt
+    /// keeps every sample written before it).
+    pub fn worth_keeping(&self) -> bool {
+        self.samples > 0 && !matches!(self.outcome, Err(RunError::Output(_)))
+    }
+
+    /// This report with its outcome replaced by an output failure.
+    pub fn failed_with(&self, e: io::Error) -> Report {
+        Report { outcome: Err(RunError::Output(e)), ..*self }
+    }
+
     /// Energy-balance residual relative to the largest balance term (0 when all are 0).
     pub fn relative_residual(&self) -> f64 {
         if self.max_energy_term > 0.0 {

@@ -8,12 +8,14 @@
 
 mod eval;
 mod event_kind;
+mod header;
 mod layout;
 mod limits;
 mod sample;
 
 pub use eval::Snapshot;
 pub use event_kind::EventKind;
+pub use header::{ClosedForms, RunHeader};
 pub use layout::{Layout, MechKind, StateFeatures, MAX_STATES};
 pub use limits::Impossible;
 pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
@@ -124,6 +126,8 @@ pub struct Problem {
     pub(crate) muscle: Muscle,
     pub(crate) drive: Drive,
     pub(crate) hill: HillParams,
+    /// What sinks learn before the first sample.
+    header: RunHeader,
     /// Stop times in (0, duration], increasing, the last one `duration`.
     stops: Vec<f64>,
     initial: Vec<f64>,
@@ -152,6 +156,7 @@ impl Problem {
         let v_max = hill.v_max(muscle.f_ae_max);
         let c_h0 = muscle.c_h0();
         let mut p = Problem {
+            header: RunHeader::of(&scenario),
             muscle,
             drive,
             hill,
@@ -192,6 +197,11 @@ impl Problem {
     /// SE energy at `t = 0` in J.
     pub fn e_se0(&self) -> f64 {
         self.e_se0
+    }
+
+    /// The run header sinks receive in [`Sink::begin`](crate::integrate::Sink::begin).
+    pub fn header(&self) -> &RunHeader {
+        &self.header
     }
 
     /// The closed-form Hill parameters of the muscle (closure kappa).

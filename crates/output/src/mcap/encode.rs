@@ -158,9 +158,9 @@ mod tests {
         let p = sedof_core::problem::Problem::new(sc).unwrap();
         struct Keep(Vec<Sample>);
         impl sedof_core::integrate::Sink for Keep {
-            fn sample(&mut self, s: &Sample) -> std::io::Result<()> {
+            fn sample(&mut self, s: &Sample) -> std::io::Result<sedof_core::integrate::Flow> {
                 self.0.push(*s);
-                Ok(())
+                Ok(sedof_core::integrate::Flow::Continue)
             }
         }
         let mut k = Keep(Vec::new());

@@ -5,13 +5,12 @@
 use crate::number::write_f64;
 use mcap::records::Metadata;
 use sedof_core::integrate::Report;
-use sedof_core::model::Closure;
-use sedof_core::problem::Problem;
+use sedof_core::problem::RunHeader;
 use std::collections::BTreeMap;
 
 /// What the `run` record reports.
 #[derive(Debug, Clone, Copy)]
-pub struct RunInfo<'a> {
+pub(crate) struct RunInfo<'a> {
     /// The run's report.
     pub report: &'a Report,
     /// Samples the scenario asks for, `floor(duration · rate) + 1`.
@@ -50,41 +49,35 @@ impl Rec {
     }
 }
 
-/// `scenario` and `model`, written when the file is opened.
-pub(crate) fn start_records(problem: &Problem) -> [Metadata; 2] {
-    let sc = &problem.scenario;
+/// `scenario` and `model`, written when the run begins.
+pub(crate) fn start_records(run: &RunHeader) -> [Metadata; 2] {
     let mut r = Rec::new();
-    r.s("name", sc.name.clone())
-        .s("description", sc.description.clone().unwrap_or_default())
-        .s("resolved", serde_json::to_string(&sc.resolved).expect("a JSON value serialises"))
-        .n("duration", sc.duration)
-        .n("rate", sc.output.rate)
-        .i("expected_samples", sc.sample_count())
-        .s("protocol", sc.protocol.kind())
+    r.s("name", run.name.clone())
+        .s("description", run.description.clone())
+        .s("resolved", run.resolved.clone())
+        .n("duration", run.duration)
+        .n("rate", run.rate)
+        .i("expected_samples", run.expected_samples)
+        .s("protocol", run.protocol)
         .s("units", r#"{"duration":"s","rate":"1/s"}"#);
     let scenario = r.done("scenario");
 
     // The closed forms at full activation and optimal length, F_M,0 = F_AE,max.
-    let hill = problem.hill();
-    let muscle = &sc.muscle;
-    let f0 = muscle.f_ae_max;
-    let closure = match muscle.closure {
-        Closure::Equilibrium => "equilibrium",
-        Closure::Gearing { .. } => "gearing",
-    };
+    let c = &run.closed_forms;
+    let hill = c.hill;
     let mut m = Rec::new();
-    m.s("closure", closure)
+    m.s("closure", c.closure)
         .n("kappa", hill.kappa)
         .n("f_ae_max", hill.f_ae_max)
         .n("d_pde_max", hill.d_pde_max)
         .n("r_pde", hill.r_pde)
-        .n("f_m0", f0)
-        .n("hill_a", hill.a(f0))
-        .n("hill_b", hill.b())
-        .n("hill_a_rel", hill.a_rel(f0))
-        .n("v_max", hill.v_max(f0))
-        .n("c_h0", muscle.c_h0())
-        .s("c_h0_source", if muscle.c_h0.is_some() { "scenario" } else { "default A_rel^2 of the closure's curvature parameter (Eqs. 23-25)" })
+        .n("f_m0", c.f_m0)
+        .n("hill_a", c.hill_a)
+        .n("hill_b", c.hill_b)
+        .n("hill_a_rel", c.hill_a_rel)
+        .n("v_max", c.v_max)
+        .n("c_h0", c.c_h0)
+        .s("c_h0_source", if c.c_h0_given { "scenario" } else { "default A_rel^2 of the closure's curvature parameter (Eqs. 23-25)" })
         .s(
             "equations",
             "hill_a: Eq. 13, hill_b: Eq. 14, v_max = l_M,max: Eq. 15, all at f_m0 = F_AE,max; \

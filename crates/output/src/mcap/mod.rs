@@ -48,15 +48,16 @@ mod pipe;
 mod record;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
-pub use meta::RunInfo;
+pub(crate) use meta::RunInfo;
 
 use crate::atomic::AtomicFile;
+use crate::destination::Destination;
 use batch::{Batch, Item};
 use chunk::SLOTS;
 use file::FileWriter;
 use pipe::Pipe;
-use sedof_core::integrate::{Sink, StepRecord};
-use sedof_core::problem::{Event, Problem, Sample};
+use sedof_core::integrate::{Flow, Report, Sink, StepRecord};
+use sedof_core::problem::{Event, RunHeader, Sample};
 #[cfg(test)]
 use std::collections::BTreeMap;
 use std::fmt;
@@ -132,26 +133,46 @@ pub struct McapOptions {
     pub compression: Compression,
     /// Target uncompressed chunk size in bytes.
     pub chunk_size: u64,
+    /// Record the run's wall-clock time in the `run` metadata (two runs of one scenario
+    /// then give different bytes).
+    pub record_timing: bool,
 }
 
 impl Default for McapOptions {
     fn default() -> Self {
-        Self { compression: Compression::default(), chunk_size: 1 << 20 }
+        Self { compression: Compression::default(), chunk_size: 1 << 20, record_timing: false }
     }
 }
 
-/// Streams a run into an MCAP file (any `Write`; [`McapSink::create`] for a file that
-/// appears only when finished).
-pub struct McapSink<W: Write + Send + 'static = AtomicFile> {
-    /// The batches on their way to the writer thread.
+/// Streams a run into an MCAP file on any [`Destination`] ([`McapSink::create`] for a
+/// file that appears under its name only when the run is worth keeping).
+///
+/// The header, schemas and channels are written when the sink is made; the `scenario`
+/// and `model` metadata and the attachment when the run begins (from its
+/// [`RunHeader`]); the `run` metadata and the summary when it finishes, and only if
+/// [`Report::worth_keeping`]; otherwise the output is dropped (a temporary file is
+/// removed).
+pub struct McapSink<W: Destination = AtomicFile> {
+    /// Before the run begins: the file with its channels.
+    opening: Option<(FileWriter<W>, [u16; SLOTS])>,
+    /// The scenario file to attach at the beginning.
+    attachment: Option<(String, Vec<u8>)>,
+    /// The batches on their way to the writer thread (once the run has begun).
     pipe: Option<Pipe<W>>,
     /// The batch being filled: what the run hands over is copied into it.
     batch: Batch,
     chunk_size: usize,
+    backlog: usize,
+    opts: McapOptions,
+    header: Option<RunHeader>,
     messages: u64,
+    /// JSON payload bytes of all messages, once finished.
+    payload: u64,
+    /// What the destination handed back when the file was kept.
+    kept: Option<W::Kept>,
 }
 
-impl<W: Write + Send + 'static> fmt::Debug for McapSink<W> {
+impl<W: Destination> fmt::Debug for McapSink<W> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("McapSink").field("messages", &self.messages).finish_non_exhaustive()
     }
@@ -159,102 +180,43 @@ impl<W: Write + Send + 'static> fmt::Debug for McapSink<W> {
 
 impl McapSink<AtomicFile> {
     /// Starts `path` under a temporary name beside it (see [`AtomicFile`]).
-    pub fn create(
-        path: &Path,
-        problem: &Problem,
-        scenario: Option<ScenarioFile<'_>>,
-        opts: &McapOptions,
-    ) -> io::Result<Self> {
-        Self::new(AtomicFile::create(path)?, problem, scenario, opts)
-    }
-
-    /// Writes the `run` metadata and the summary, then renames the file onto its target.
-    pub fn commit(self, run: &RunInfo<'_>) -> io::Result<()> {
-        self.finish(run)?.commit()
+    pub fn create(path: &Path, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
+        Self::new(AtomicFile::create(path)?, scenario, opts)
     }
 }
 
-impl<W: Write + Send + 'static> McapSink<W> {
-    /// Writes the header, schemas, channels, the `scenario` and `model` metadata and the
-    /// scenario attachment.
-    pub fn new(out: W, problem: &Problem, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
-        Self::with_backlog(out, problem, scenario, opts, pipe::BACKLOG)
+impl<W: Destination> McapSink<W> {
+    /// Writes the header, schemas and channels into `out`; `scenario` is attached when
+    /// the run begins.
+    pub fn new(out: W, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
+        Self::with_backlog(out, scenario, opts, pipe::BACKLOG)
     }
 
     /// [`McapSink::new`] with the pipeline's backlog chosen (see `Pipe::start`); the tests
     /// use it to make the simulation thread or the writer thread build every chunk.
     pub(crate) fn with_backlog(
         out: W,
-        problem: &Problem,
         scenario: Option<ScenarioFile<'_>>,
         opts: &McapOptions,
         backlog: usize,
     ) -> io::Result<Self> {
         let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
-        let specs: [(&str, &str, serde_json::Value); 6] = [
-            (
-                "/muscle/state",
-                "sedof.MuscleState",
-                channels::schema(
-                    "sedof.MuscleState",
-                    "Lengths, velocities and activation of the three-element muscle at one output time",
-                    channels::STATE,
-                ),
-            ),
-            (
-                "/muscle/forces",
-                "sedof.MuscleForces",
-                channels::schema(
-                    "sedof.MuscleForces",
-                    "Forces of the muscle and its elements at one output time",
-                    channels::FORCES,
-                ),
-            ),
-            (
-                "/muscle/energy",
-                "sedof.MuscleEnergy",
-                channels::schema(
-                    "sedof.MuscleEnergy",
-                    "Powers, energies and the energy balance (Section 3.2) at one output time",
-                    channels::ENERGY,
-                ),
-            ),
-            (
-                "/protocol",
-                "sedof.Protocol",
-                channels::schema(
-                    "sedof.Protocol",
-                    "What the protocol commands at the outer end, and the activation, at one output time",
-                    channels::PROTOCOL,
-                ),
-            ),
-            (
-                "/solver/step",
-                "sedof.SolverStep",
-                channels::schema("sedof.SolverStep", "One accepted integrator step", channels::STEP),
-            ),
-            (
-                "/events",
-                "sedof.Event",
-                channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
-            ),
-        ];
-        let mut ids = [0u16; SLOTS];
-        for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
-            let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-            ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
-        }
-        for m in meta::start_records(problem) {
-            f.metadata(&m.name, &m.metadata)?;
-        }
-        if let Some(sf) = scenario {
-            f.attachment(sf.name, "application/json", sf.bytes)?;
-        }
+        let ids = add_channels(&mut f)?;
         // Up to 4 chunks wait between the threads: keep one chunk at most 64 MiB.
         let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 26) as usize;
-        // Room for a chunk's records: the target size and the sample that crosses it.
-        let pipe = Pipe::start(f, ids, opts.compression, chunk_size + (64 << 10), backlog)?;
-        Ok(Self { batch: pipe.fresh([0; SLOTS]), pipe: Some(pipe), chunk_size, messages: 0 })
+        Ok(Self {
+            opening: Some((f, ids)),
+            attachment: scenario.map(|sf| (sf.name.to_string(), sf.bytes.to_vec())),
+            pipe: None,
+            batch: Batch::default(),
+            chunk_size,
+            backlog,
+            opts: *opts,
+            header: None,
+            messages: 0,
+            payload: 0,
+            kept: None,
+        })
     }
 
     /// Messages handed to the file so far.
@@ -262,12 +224,23 @@ impl<W: Write + Send + 'static> McapSink<W> {
         self.messages
     }
 
-    fn put(&mut self, item: Item, messages: u64) -> io::Result<()> {
+    /// JSON payload bytes of all messages (known once the file is finished).
+    pub fn payload_bytes(&self) -> u64 {
+        self.payload
+    }
+
+    /// What the destination handed back when the run was kept (`None` before `finish`,
+    /// or when the run was not worth keeping).
+    pub fn into_kept(self) -> Option<W::Kept> {
+        self.kept
+    }
+
+    fn put(&mut self, item: Item, messages: u64) -> io::Result<Flow> {
         self.messages += messages;
         if self.batch.push(item, self.chunk_size) {
             self.send_batch()?;
         }
-        Ok(())
+        Ok(Flow::Continue)
     }
 
     /// Queues the current batch for the writer thread and starts an empty one.
@@ -275,37 +248,123 @@ impl<W: Write + Send + 'static> McapSink<W> {
         if self.batch.items.is_empty() {
             return Ok(());
         }
-        let Some(pipe) = &mut self.pipe else { return Err(io::Error::other("MCAP writer already finished")) };
+        let Some(pipe) = &mut self.pipe else { return Err(io::Error::other("MCAP writer not running")) };
         let next = pipe.fresh(self.batch.next_seq0());
         pipe.push(std::mem::replace(&mut self.batch, next))
     }
 
-    /// Writes the `run` metadata and the summary section; returns the output and the
-    /// JSON payload bytes of all messages.
-    pub fn finish_counted(mut self, run: &RunInfo<'_>) -> io::Result<(W, u64)> {
-        self.send_batch()?;
-        let pipe = self.pipe.take().ok_or_else(|| io::Error::other("MCAP writer already finished"))?;
-        let (mut f, payload) = pipe.finish()?;
-        let m = meta::run_record(run);
-        f.metadata(&m.name, &m.metadata)?;
-        Ok((f.finish()?, payload))
-    }
-
     /// Writes the `run` metadata and the summary section; returns the output.
-    pub fn finish(self, run: &RunInfo<'_>) -> io::Result<W> {
-        self.finish_counted(run).map(|(w, _)| w)
+    fn close(&mut self, report: &Report) -> io::Result<W> {
+        self.send_batch()?;
+        let pipe = self.pipe.take().ok_or_else(|| io::Error::other("MCAP writer not running"))?;
+        let (mut f, payload) = pipe.finish()?;
+        self.payload = payload;
+        let header = self.header.as_ref().ok_or_else(|| io::Error::other("MCAP sink finished before it began"))?;
+        let info = RunInfo {
+            report,
+            expected_samples: header.expected_samples,
+            version: header.version,
+            wall_time_s: self.opts.record_timing.then_some(report.wall_time_s),
+        };
+        let m = meta::run_record(&info);
+        f.metadata(&m.name, &m.metadata)?;
+        f.finish()
     }
 }
 
-impl<W: Write + Send + 'static> Sink for McapSink<W> {
-    fn sample(&mut self, s: &Sample) -> io::Result<()> {
+/// The six channels with their JSON schemas; returns their ids by slot.
+fn add_channels<W: Write>(f: &mut FileWriter<W>) -> io::Result<[u16; SLOTS]> {
+    let specs: [(&str, &str, serde_json::Value); 6] = [
+        (
+            "/muscle/state",
+            "sedof.MuscleState",
+            channels::schema(
+                "sedof.MuscleState",
+                "Lengths, velocities and activation of the three-element muscle at one output time",
+                channels::STATE,
+            ),
+        ),
+        (
+            "/muscle/forces",
+            "sedof.MuscleForces",
+            channels::schema(
+                "sedof.MuscleForces",
+                "Forces of the muscle and its elements at one output time",
+                channels::FORCES,
+            ),
+        ),
+        (
+            "/muscle/energy",
+            "sedof.MuscleEnergy",
+            channels::schema(
+                "sedof.MuscleEnergy",
+                "Powers, energies and the energy balance (Section 3.2) at one output time",
+                channels::ENERGY,
+            ),
+        ),
+        (
+            "/protocol",
+            "sedof.Protocol",
+            channels::schema(
+                "sedof.Protocol",
+                "What the protocol commands at the outer end, and the activation, at one output time",
+                channels::PROTOCOL,
+            ),
+        ),
+        (
+            "/solver/step",
+            "sedof.SolverStep",
+            channels::schema("sedof.SolverStep", "One accepted integrator step", channels::STEP),
+        ),
+        (
+            "/events",
+            "sedof.Event",
+            channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
+        ),
+    ];
+    let mut ids = [0u16; SLOTS];
+    for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
+        let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
+        ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
+    }
+    Ok(ids)
+}
+
+impl<W: Destination> Sink for McapSink<W> {
+    fn begin(&mut self, run: &RunHeader) -> io::Result<()> {
+        let (mut f, ids) = self.opening.take().ok_or_else(|| io::Error::other("MCAP sink began twice"))?;
+        for m in meta::start_records(run) {
+            f.metadata(&m.name, &m.metadata)?;
+        }
+        if let Some((name, bytes)) = self.attachment.take() {
+            f.attachment(&name, "application/json", &bytes)?;
+        }
+        // Room for a chunk's records: the target size and the sample that crosses it.
+        let pipe = Pipe::start(f, ids, self.opts.compression, self.chunk_size + (64 << 10), self.backlog)?;
+        self.batch = pipe.fresh([0; SLOTS]);
+        self.pipe = Some(pipe);
+        self.header = Some(run.clone());
+        Ok(())
+    }
+    fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
         self.put(Item::Sample(*s), 4)
     }
-    fn step(&mut self, s: &StepRecord) -> io::Result<()> {
+    fn step(&mut self, s: &StepRecord) -> io::Result<Flow> {
         self.put(Item::Step(*s), 1)
     }
-    fn event(&mut self, e: &Event) -> io::Result<()> {
+    fn event(&mut self, e: &Event) -> io::Result<Flow> {
         self.put(Item::Event(e.clone()), 1)
+    }
+    fn finish(&mut self, report: &Report) -> io::Result<()> {
+        if !report.worth_keeping() {
+            // Stop the writer and drop the output (a temporary file disappears).
+            self.pipe = None;
+            self.opening = None;
+            return Ok(());
+        }
+        let out = self.close(report)?;
+        self.kept = Some(out.keep()?);
+        Ok(())
     }
 }
 
@@ -313,6 +372,7 @@ impl<W: Write + Send + 'static> Sink for McapSink<W> {
 mod tests {
     use super::*;
     use sedof_core::integrate::{self, Control};
+    use sedof_core::problem::Problem;
     use std::io::Cursor;
 
     fn problem() -> Problem {
@@ -323,22 +383,16 @@ mod tests {
     }
 
     /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::start` (`None`: the default).
-    fn write<W: Write + Send + 'static>(
+    fn write<W: Destination>(
         p: &Problem,
         out: W,
         opts: &McapOptions,
         backlog: Option<usize>,
-    ) -> (sedof_core::integrate::Report, io::Result<(W, u64)>) {
-        let mut sink = McapSink::with_backlog(out, p, None, opts, backlog.unwrap_or(super::pipe::BACKLOG)).unwrap();
+    ) -> (sedof_core::integrate::Report, Option<(W::Kept, u64)>) {
+        let mut sink = McapSink::with_backlog(out, None, opts, backlog.unwrap_or(super::pipe::BACKLOG)).unwrap();
         let report = integrate::run(p, &mut sink, &Control::default());
-        let info = RunInfo {
-            report: &report,
-            expected_samples: p.scenario.sample_count(),
-            version: "test",
-            wall_time_s: None,
-        };
-        let r = sink.finish_counted(&info);
-        (report, r)
+        let payload = sink.payload_bytes();
+        (report, sink.into_kept().map(|k| (k, payload)))
     }
 
     #[test]
@@ -346,13 +400,13 @@ mod tests {
         let p = problem();
         for compression in Compression::ALL {
             // Small chunks, so there are many and the queue fills.
-            let opts = McapOptions { compression, chunk_size: 32 << 10 };
+            let opts = McapOptions { compression, chunk_size: 32 << 10, record_timing: false };
             let mut files = Vec::new();
             for backlog in [None, Some(1), Some(usize::MAX)] {
                 let (report, r) = write(&p, Cursor::new(Vec::new()), &opts, backlog);
                 assert!(report.outcome.is_ok());
                 let (out, payload) = r.unwrap();
-                files.push((out.into_inner(), payload));
+                files.push((out, payload));
             }
             assert!(files.windows(2).all(|w| w[0] == w[1]), "{compression}: schedules change the file");
             let buf = &files[0].0;
@@ -375,6 +429,13 @@ mod tests {
     /// A disk slower than the run: every write sleeps.
     struct Slow(Vec<u8>);
 
+    impl Destination for Slow {
+        type Kept = Vec<u8>;
+        fn keep(self) -> io::Result<Vec<u8>> {
+            Ok(self.0)
+        }
+    }
+
     impl Write for Slow {
         fn write(&mut self, b: &[u8]) -> io::Result<usize> {
             std::thread::sleep(std::time::Duration::from_micros(300));
@@ -389,25 +450,47 @@ mod tests {
     #[test]
     fn a_slow_disk_holds_the_run_back_instead_of_piling_up_chunks() {
         let p = problem();
-        let opts = McapOptions { compression: Compression::Lz4, chunk_size: 16 << 10 };
-        let mut sink = McapSink::new(Slow(Vec::new()), &p, None, &opts).unwrap();
-        let report = integrate::run(&p, &mut sink, &Control::default());
+        let opts = McapOptions { compression: Compression::Lz4, chunk_size: 16 << 10, record_timing: false };
+        // The queue's peak is read just before the run finishes.
+        struct Peek<'a>(&'a mut McapSink<Slow>, usize);
+        impl Sink for Peek<'_> {
+            fn begin(&mut self, run: &RunHeader) -> io::Result<()> {
+                self.0.begin(run)
+            }
+            fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
+                self.0.sample(s)
+            }
+            fn step(&mut self, s: &StepRecord) -> io::Result<Flow> {
+                self.0.step(s)
+            }
+            fn event(&mut self, e: &Event) -> io::Result<Flow> {
+                self.0.event(e)
+            }
+            fn finish(&mut self, report: &Report) -> io::Result<()> {
+                self.1 = self.0.pipe.as_ref().unwrap().peak();
+                self.0.finish(report)
+            }
+        }
+        let mut sink = McapSink::new(Slow(Vec::new()), None, &opts).unwrap();
+        let mut peek = Peek(&mut sink, 0);
+        let report = integrate::run(&p, &mut peek, &Control::default());
         assert!(report.outcome.is_ok());
-        let peak = sink.pipe.as_ref().unwrap().peak();
-        let info = RunInfo {
-            report: &report,
-            expected_samples: p.scenario.sample_count(),
-            version: "test",
-            wall_time_s: None,
-        };
-        let slow = sink.finish(&info).unwrap().0;
+        let peak = peek.1;
+        let slow = sink.into_kept().unwrap();
         assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
         let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
-        assert!(slow == fast.unwrap().0.into_inner(), "a slow disk changed the file");
+        assert!(slow == fast.unwrap().0, "a slow disk changed the file");
     }
 
     /// Panics once `limit` bytes are written.
     struct Panics(usize);
+
+    impl Destination for Panics {
+        type Kept = ();
+        fn keep(self) -> io::Result<()> {
+            Ok(())
+        }
+    }
 
     impl Write for Panics {
         fn write(&mut self, b: &[u8]) -> io::Result<usize> {
@@ -424,12 +507,12 @@ mod tests {
     fn a_panicking_writer_ends_the_run_with_an_error_instead_of_hanging() {
         let p = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
-            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10 };
+            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10, record_timing: false };
             let (tx, rx) = std::sync::mpsc::channel();
             let p = p.clone();
             std::thread::spawn(move || {
                 let (report, r) = write(&p, Panics(100 << 10), &opts, backlog);
-                let _ = tx.send((report.outcome.is_err(), r.is_err()));
+                let _ = tx.send((report.outcome.is_err(), r.is_none()));
             });
             let got = rx.recv_timeout(std::time::Duration::from_secs(30)).expect("the run hung");
             assert!(got.0 || got.1, "{backlog:?}: the panic was not reported: {got:?}");
@@ -440,6 +523,13 @@ mod tests {
     struct Full {
         written: usize,
         limit: usize,
+    }
+
+    impl Destination for Full {
+        type Kept = ();
+        fn keep(self) -> io::Result<()> {
+            Ok(())
+        }
     }
 
     impl Write for Full {
@@ -459,12 +549,14 @@ mod tests {
     fn a_write_error_reaches_the_run_and_nothing_hangs() {
         let p = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
-            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 32 << 10 };
+            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 32 << 10, record_timing: false };
             let (report, r) = write(&p, Full { written: 0, limit: 200 << 10 }, &opts, backlog);
-            let err = match (report.outcome, r) {
-                (Err(sedof_core::integrate::RunError::Output(e)), _) => e.to_string(),
-                (Ok(()), Err(e)) => e.to_string(),
-                (a, b) => panic!("{backlog:?}: the error was lost: {a:?} / {:?}", b.map(|_| ())),
+            // A failure while finishing (the last chunks, the summary) is the run's
+            // outcome too: the sink's `finish` reports it.
+            assert!(r.is_none(), "{backlog:?}: a failed file was kept");
+            let err = match report.outcome {
+                Err(sedof_core::integrate::RunError::Output(e)) => e.to_string(),
+                other => panic!("{backlog:?}: the error was lost: {other:?}"),
             };
             assert!(err.contains("disk full"), "{backlog:?}: {err}");
         }
