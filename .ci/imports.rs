@@ -762,7 +762,20 @@ fn workspace() -> Result<(BTreeMap<String, String>, Vec<Root>), String> {
 }
 
 fn main() -> ExitCode {
-    let list_edges = std::env::args().skip(1).any(|a| a == "--edges");
+    let mut list_edges = false;
+    for arg in std::env::args().skip(1) {
+        match arg.as_str() {
+            "--edges" => list_edges = true,
+            "-h" | "--help" => {
+                println!("usage: ci-imports [--edges]   (run from the workspace root; --edges lists every edge)");
+                return ExitCode::SUCCESS;
+            }
+            other => {
+                eprintln!("imports: unknown argument `{other}` (the only option is --edges)");
+                return ExitCode::from(2);
+            }
+        }
+    }
     let (sources, roots) = match workspace() {
         Ok(w) => w,
         Err(e) => {
