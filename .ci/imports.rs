@@ -224,6 +224,12 @@ fn strip_test_code(t: Vec<Tok>) -> Vec<Tok> {
     out
 }
 
+/// Whether the `use` at `i` is `pub` or `pub(crate)`, `pub(super)`, `pub(in ..)`.
+fn is_pub(t: &[Tok], i: usize) -> bool {
+    let pub_at = |k: usize| i >= k && is(t, i - k, "pub");
+    pub_at(1) || (is(t, i.wrapping_sub(1), ")") && (3..12).any(|k| pub_at(k) && is(t, i - k + 1, "(")))
+}
+
 /// One name a `use` brings in: its full path and the name it is bound to (`*` for a glob).
 #[derive(Clone, Debug, PartialEq)]
 struct UseEntry {
@@ -295,8 +301,10 @@ struct Module {
 struct Ref {
     module: usize,
     path: Vec<String>,
-    /// A `use ..::*`: the edge is labelled `*`.
+    /// A `use ..::*`. A public one (a re-export) is an edge labelled `*` to the module's
+    /// file; a private one, edges to where each name the file takes from it is defined.
     glob: bool,
+    public: bool,
 }
 
 /// A crate's root file; `lib` names it for the other crates (`sedof_core`), None for a binary.
@@ -318,6 +326,8 @@ struct Graph {
     modules: Vec<Module>,
     libs: BTreeMap<String, usize>,
     refs: Vec<Ref>,
+    /// Every identifier in each file's code (test code left out), for private globs.
+    idents: Vec<BTreeSet<String>>,
     warnings: Vec<String>,
 }
 
@@ -348,6 +358,7 @@ impl Graph {
     fn add_file(&mut self, path: &str, parent: Option<(usize, &str)>) -> usize {
         let file = self.files.len();
         self.files.push(path.to_string());
+        self.idents.push(BTreeSet::new());
         let name = path.rsplit('/').next().unwrap_or(path);
         let dir = if parent.is_none() || name == "mod.rs" {
             dir_of(path).to_string()
@@ -375,6 +386,9 @@ impl Graph {
         while let Some(m) = queue.pop_front() {
             let path = g.files[g.modules[m].file].clone();
             let toks = strip_test_code(lex(&sources[&path]));
+            let file = g.modules[m].file;
+            g.idents[file] =
+                toks.iter().filter_map(|t| if let Tok::Ident(s) = t { Some(s.clone()) } else { None }).collect();
             for (parent, name, attr) in g.scan(m, &toks) {
                 let declared_in = dir_of(&path);
                 let dir = g.modules[parent].dir.clone();
@@ -424,10 +438,11 @@ impl Graph {
                     i = skip_group(t, i + 1);
                 }
                 Tok::Ident(w) if w == "use" => {
+                    let public = is_pub(t, i);
                     let mut entries = Vec::new();
                     i = parse_use(t, i + 1, &[], &mut entries);
                     for e in entries {
-                        self.refs.push(Ref { module: cur, path: e.path.clone(), glob: e.bound == "*" });
+                        self.refs.push(Ref { module: cur, path: e.path.clone(), glob: e.bound == "*", public });
                         self.modules[cur].uses.push((e, at_module));
                     }
                 }
@@ -462,7 +477,7 @@ impl Graph {
                         i += 2;
                     }
                     if path.len() > 1 {
-                        self.refs.push(Ref { module: cur, path, glob: false });
+                        self.refs.push(Ref { module: cur, path, glob: false, public: false });
                     }
                 }
                 Tok::Sep => {
@@ -548,17 +563,35 @@ impl Graph {
         let mut edges: BTreeMap<(usize, usize), BTreeSet<String>> = BTreeMap::new();
         for r in &self.refs {
             let from = self.modules[r.module].file;
-            let (to, name) = match self.resolve(r.module, &r.path, true, FUEL) {
-                Res::Module(m) if r.glob => (self.modules[m].file, "*".to_string()),
-                Res::Module(m) => (self.modules[m].file, r.path.last().cloned().unwrap_or_default()),
-                Res::Item(f, n) => (f, n),
+            let targets = match self.resolve(r.module, &r.path, true, FUEL) {
+                Res::Module(g) if r.glob && !r.public => self.glob_uses(r.module, g),
+                Res::Module(m) if r.glob => vec![(self.modules[m].file, "*".to_string())],
+                Res::Module(m) => vec![(self.modules[m].file, r.path.last().cloned().unwrap_or_default())],
+                Res::Item(f, n) => vec![(f, n)],
                 Res::External => continue,
             };
-            if to != from {
+            for (to, name) in targets.into_iter().filter(|(to, _)| *to != from) {
                 edges.entry((from, to)).or_default().insert(name);
             }
         }
         edges
+    }
+
+    /// What a private `use g::*` in module `m` brings into use: each identifier of m's file
+    /// that `g` provides, unless m defines or imports that name itself (which wins over a glob).
+    fn glob_uses(&self, m: usize, g: usize) -> Vec<(usize, String)> {
+        let module = &self.modules[m];
+        let own = |id: &str| {
+            module.items.contains(id)
+                || module.children.contains_key(id)
+                || module.uses.iter().any(|(e, _)| e.bound == id)
+        };
+        let provided = |id: &String| match self.lookup(g, id, false, FUEL) {
+            Some(Res::Module(c)) => Some((self.modules[c].file, id.clone())),
+            Some(Res::Item(f, n)) => Some((f, n)),
+            _ => None,
+        };
+        self.idents[module.file].iter().filter(|id| !own(id)).filter_map(provided).collect()
     }
 }
 
@@ -849,13 +882,13 @@ mod tests {
             (
                 "demo/src/user.rs",
                 "use crate::{\n    a::A,\n    b::{self, B as Bee},\n};\nuse super::c::*;\nuse std::fmt;\n\
-                 fn f(_: &dyn fmt::Debug) -> u8 { b::make(); crate::d::code::OK }",
+                 fn f(_: &dyn fmt::Debug, _: &dyn C) -> u8 { b::make(); crate::d::code::OK }",
             ),
         ]);
         assert_eq!(g.files.len(), 6);
         assert_eq!(
             edges(&g),
-            vec!["user.rs -> a.rs: A", "user.rs -> b.rs: B, b, make", "user.rs -> c.rs: *", "user.rs -> d.rs: OK"]
+            vec!["user.rs -> a.rs: A", "user.rs -> b.rs: B, b, make", "user.rs -> c.rs: C", "user.rs -> d.rs: OK"]
         );
     }
 
@@ -881,6 +914,31 @@ mod tests {
             ]
         );
         assert!(report(&g, false).1);
+    }
+
+    #[test]
+    fn a_private_glob_is_a_use_of_each_name_taken_from_it() {
+        let g = graph(&[
+            ("demo/src/lib.rs", "mod shapes;\nmod user;\nmod other;"),
+            ("demo/src/shapes/mod.rs", "mod circle;\nmod square;\npub use circle::Circle;\npub(crate) use square::*;"),
+            ("demo/src/shapes/circle.rs", "pub struct Circle;"),
+            ("demo/src/shapes/square.rs", "pub struct Square;\npub struct Unused;"),
+            // `Circle` is defined here, so the glob's `Circle` is not the one used.
+            ("demo/src/user.rs", "use crate::shapes::*;\nstruct Circle;\nfn f(_: Square, _: Circle) {}"),
+            ("demo/src/other.rs", "use crate::shapes::*;\nfn g(_: Circle) {}"),
+        ]);
+        assert_eq!(
+            edges(&g),
+            vec![
+                "shapes/mod.rs -> shapes/circle.rs: Circle",
+                "shapes/mod.rs -> shapes/square.rs: *",
+                "user.rs -> shapes/square.rs: Square",
+                "other.rs -> shapes/circle.rs: Circle",
+            ]
+        );
+        let t = lex("pub use a::B; pub(crate) use c::D; pub(in crate::x) use e::F; use g::H;");
+        let uses: Vec<bool> = (0..t.len()).filter(|&i| is(&t, i, "use")).map(|i| is_pub(&t, i)).collect();
+        assert_eq!(uses, vec![true, true, true, false]);
     }
 
     #[test]
