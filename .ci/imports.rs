@@ -188,17 +188,20 @@ fn skip_item(t: &[Tok], mut i: usize) -> usize {
             i = skip_group(t, i);
         }
     }
-    // Items whose body is a brace group (`const fn`, `extern "C" fn` look two tokens on).
-    const BRACE_ENDS: &[&str] = &["fn", "mod", "struct", "enum", "union", "trait", "impl", "macro_rules", "extern"];
-    const SEMI_ENDS: &[&str] = &["use", "const", "static", "type", "let", "unsafe", "async"];
-    let item = BRACE_ENDS.iter().chain(SEMI_ENDS).any(|k| is(t, i, k));
-    let brace_ends = (0..3).any(|d| BRACE_ENDS.iter().any(|k| is(t, i + d, k)));
+    // An item with a body ends at its closing brace, or at `;` if it has none (`mod x;`,
+    // `struct S;`); the keyword may come after `const`, `unsafe`, `async` or `extern "C"`.
+    // A macro call ends after its group. `use`, `const`, `static`, `type` and `let` end at
+    // `;`. Anything else (a field, a match arm) ends at `,` or before the closing bracket.
+    const BODY: &[&str] = &["fn", "mod", "struct", "enum", "union", "trait", "impl", "macro_rules", "extern"];
+    const SEMI: &[&str] = &["use", "const", "static", "type", "let"];
+    let body = (0..3).any(|d| BODY.iter().any(|k| is(t, i + d, k))) || is(t, i + 1, "!");
+    let item = body || SEMI.iter().any(|k| is(t, i, k));
     while i < t.len() {
         match t[i] {
             Tok::Punct(';') => return i + 1,
             Tok::Punct(',') if !item => return i + 1,
             Tok::Punct(')' | ']' | '}') if !item => return i,
-            Tok::Punct('{') if brace_ends => return skip_group(t, i),
+            Tok::Punct('{') if body => return skip_group(t, i),
             Tok::Punct('(' | '[' | '{') => i = skip_group(t, i),
             _ => i += 1,
         }
@@ -1036,22 +1039,26 @@ mod tests {
     #[test]
     fn test_code_is_left_out() {
         let g = graph(&[
-            ("demo/src/lib.rs", "mod a;\nmod b;"),
+            ("demo/src/lib.rs", "mod a;\nmod b;\nmod c;"),
             ("demo/src/a.rs", "use crate::b::B;\npub struct A;"),
             (
                 "demo/src/b.rs",
                 "pub struct B;\n#[cfg(test)]\nmod tests {\n    use crate::a::A;\n    #[test]\n    fn t() { let _ = A; }\n}\n\
                  #[cfg(test)]\nmod helpers;\n#[cfg(test)]\npub(crate) fn helper() -> crate::a::A { crate::a::A }\n\
-                 #[cfg(test)]\nuse crate::a::{A as _};\n#[cfg(test)]\nconst fn zero() -> u8 { 0 }\npub struct After;",
+                 #[cfg(test)]\nuse crate::a::{A as _};\n#[cfg(test)]\nconst fn zero() -> u8 { 0 }\n\
+                 #[cfg(test)]\nthread_local! { static X: crate::a::A = crate::a::A; }\n\
+                 pub struct After {\n    #[cfg(test)]\n    probe: crate::a::A,\n    pub kept: u8,\n}",
             ),
             ("demo/src/b/helpers.rs", "use crate::a::A;"),
             ("demo/src/c.rs", "#![cfg(test)]\nuse crate::a::A;"),
         ]);
-        assert_eq!(g.files.len(), 3);
+        assert_eq!(g.files.len(), 4);
         assert!(g.modules.iter().any(|m| m.items.contains("After")));
         assert_eq!(edges(&g), vec!["a.rs -> b.rs: B"]);
         assert!(report(&g, false).1);
         assert!(strip_test_code(lex("#![cfg(test)]\nuse crate::a::A;")).is_empty());
+        let fields = strip_test_code(lex("struct S { #[cfg(test)] probe: [u8; 2], kept: u8 }"));
+        assert!(fields.contains(&Tok::Ident("kept".into())) && !fields.contains(&Tok::Ident("probe".into())));
     }
 
     #[test]
