@@ -8,8 +8,18 @@
 //!   on the ascending (`l < l_opt`) and descending (`l >= l_opt`) limbs.
 //! * `table`: interpolated `[l, f]` points, held constant beyond the ends.
 
-use super::{ForceLength, Table};
+use super::Table;
+use std::fmt::Debug;
 use std::sync::Arc;
+
+/// Normalised force-length relation `f_L(l_AE)` of the active element (dimensionless,
+/// `>= 0`). The active force is `F_AE = q · F_AE,max · f_L(l_AE)`.
+pub trait ForceLength: Debug + Send + Sync {
+    /// `f_L(l)` for an active-element length `l` in m.
+    fn value(&self, l: f64) -> f64;
+    /// `d f_L / d l` in 1/m.
+    fn slope(&self, l: f64) -> f64;
+}
 
 /// One limb of the [`Bell`] curve.
 #[derive(Debug, Clone, Copy, PartialEq)]

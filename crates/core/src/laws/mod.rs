@@ -14,35 +14,9 @@ mod serial;
 mod table;
 
 pub use damping::{ParallelDamper, SerialDamper};
-pub use force_length::{Bell, BellLimb, ForceLengthLaw, LinearForceLength};
-pub use serial::{LinearSerial, SerialLaw, ToeLinear};
+pub use force_length::{Bell, BellLimb, ForceLength, ForceLengthLaw, LinearForceLength};
+pub use serial::{LinearSerial, SerialElastic, SerialLaw, ToeLinear};
 pub use table::{Interpolation, Table};
-
-use std::fmt::Debug;
-
-/// Normalised force-length relation `f_L(l_AE)` of the active element (dimensionless,
-/// `>= 0`). The active force is `F_AE = q · F_AE,max · f_L(l_AE)`.
-pub trait ForceLength: Debug + Send + Sync {
-    /// `f_L(l)` for an active-element length `l` in m.
-    fn value(&self, l: f64) -> f64;
-    /// `d f_L / d l` in 1/m.
-    fn slope(&self, l: f64) -> f64;
-}
-
-/// Nonlinear serial elastic element `F_SE(l_SE)` in N: zero at and below its slack
-/// length, never negative, non-decreasing.
-pub trait SerialElastic: Debug + Send + Sync {
-    /// Force in N at length `l` in m.
-    fn force(&self, l: f64) -> f64;
-    /// Stiffness `dF_SE/dl` in N/m.
-    fn stiffness(&self, l: f64) -> f64;
-    /// Stored energy `∫_{slack}^{l} F_SE dl` in J (zero below slack).
-    fn energy(&self, l: f64) -> f64;
-    /// Slack length in m: the largest length at which the force is still zero.
-    fn slack_length(&self) -> f64;
-    /// The length at which the force equals `f >= 0`; `slack_length()` for `f = 0`.
-    fn length_at(&self, f: f64) -> f64;
-}
 
 #[cfg(test)]
 pub(crate) mod testing {

@@ -8,8 +8,24 @@
 //! * `table`: a strictly increasing table whose first point has zero force (that point is
 //!   the slack length); beyond the last point the last slope continues.
 
-use super::{SerialElastic, Table};
+use super::Table;
+use std::fmt::Debug;
 use std::sync::Arc;
+
+/// Nonlinear serial elastic element `F_SE(l_SE)` in N: zero at and below its slack
+/// length, never negative, non-decreasing.
+pub trait SerialElastic: Debug + Send + Sync {
+    /// Force in N at length `l` in m.
+    fn force(&self, l: f64) -> f64;
+    /// Stiffness `dF_SE/dl` in N/m.
+    fn stiffness(&self, l: f64) -> f64;
+    /// Stored energy `∫_{slack}^{l} F_SE dl` in J (zero below slack).
+    fn energy(&self, l: f64) -> f64;
+    /// Slack length in m: the largest length at which the force is still zero.
+    fn slack_length(&self) -> f64;
+    /// The length at which the force equals `f >= 0`; `slack_length()` for `f = 0`.
+    fn length_at(&self, f: f64) -> f64;
+}
 
 /// `F = k · (l - l_s)` above slack.
 #[derive(Debug, Clone, Copy, PartialEq)]
