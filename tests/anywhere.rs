@@ -236,7 +236,7 @@ fn csv_headers_carry_units_and_numbers_are_shortest() {
     for cell in header.split(',') {
         let (name, unit) = cell.split_once(" [").unwrap_or_else(|| panic!("{cell} has no unit"));
         assert!(!name.is_empty() && unit.ends_with(']'), "{cell}");
-        assert_eq!(sedof_core::problem::quantity_unit(name), Some(unit.trim_end_matches(']')), "{cell}");
+        assert_eq!(sedof_core::problem::quantity::unit(name), Some(unit.trim_end_matches(']')), "{cell}");
     }
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(first[0], "0", "t = 0 is written 0");

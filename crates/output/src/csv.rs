@@ -1,113 +1,34 @@
 //! CSV export: one header row `t [s],q [1],...` (each column `name [unit]`, SI units),
-//! then one row per output sample, every column of [`COLUMNS`]; nothing else (no
-//! comment or units rows). Numbers are the shortest text that parses back to the same
-//! `f64`; a cell is empty where a value is undefined, such as `kappa_eff` while the
-//! muscle does not move.
+//! then one row per output sample; nothing else (no comment or units rows). The columns
+//! are the CSV quantities of the one table, in its order
+//! ([`sedof_core::problem::quantity::csv_columns`]). Numbers are the shortest text that
+//! parses back to the same `f64`; a cell is empty where a value is undefined, such as
+//! `kappa_eff` while the muscle does not move.
 
 use crate::atomic::AtomicFile;
 use crate::number::write_shortest;
 use sedof_core::integrate::Sink;
-use sedof_core::problem::{column_header, Sample};
+use sedof_core::problem::quantity::{csv_columns, Read};
+use sedof_core::problem::Sample;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// Column names, in order; each header cell is `name [unit]` with the unit from
-/// [`sedof_core::problem::QUANTITIES`].
-pub const COLUMNS: [&str; 38] = [
-    "t",
-    "q",
-    "u",
-    "l_m",
-    "l_se",
-    "l_ae",
-    "v_m",
-    "v_se",
-    "v_ae",
-    "f_m",
-    "f_se",
-    "f_ae",
-    "f_pde",
-    "d_pde",
-    "f_sde",
-    "d_se",
-    "kappa_eff",
-    "cmd_length",
-    "cmd_force",
-    "p_m",
-    "p_ae",
-    "p_pde",
-    "p_se",
-    "p_sde",
-    "e_se",
-    "w_m",
-    "w_ae",
-    "q_pde",
-    "q_sde",
-    "q_events",
-    "residual",
-    "h0",
-    "q_h0",
-    "enthalpy_rate",
-    "efficiency",
-    "se_share",
-    "ae_rate",
-    "ae_efficiency",
-];
-
 /// The header row (without its line end): `t [s],q [1],...`.
 pub fn header() -> String {
-    COLUMNS.map(column_header).join(",")
+    csv_columns().map(|q| q.header()).collect::<Vec<_>>().join(",")
 }
 
-/// The numbers of one row, in [`COLUMNS`] order (`None` = empty cell).
-pub fn row(s: &Sample) -> [Option<f64>; 38] {
-    let m = &s.s;
-    [
-        Some(m.t),
-        Some(m.q),
-        Some(m.u),
-        Some(m.l_m),
-        Some(m.l_se),
-        Some(m.l_ae),
-        Some(m.v_m),
-        Some(m.v_se),
-        Some(m.v_ae),
-        Some(m.f_m),
-        Some(m.f_se),
-        Some(m.f_ae),
-        Some(m.f_pde),
-        Some(m.d_pde),
-        Some(m.f_sde),
-        Some(m.d_se),
-        s.kappa_eff,
-        s.cmd_length,
-        s.cmd_force,
-        Some(s.p_m),
-        Some(s.p_ae),
-        Some(s.p_pde),
-        Some(s.p_se),
-        Some(s.p_sde),
-        Some(s.e_se),
-        Some(s.w_m),
-        Some(s.w_ae),
-        Some(s.q_pde),
-        Some(s.q_sde),
-        Some(s.q_events),
-        Some(s.residual),
-        Some(s.h0),
-        Some(s.q_h0),
-        Some(s.enthalpy_rate),
-        s.efficiency,
-        s.se_share,
-        Some(s.ae_rate),
-        s.ae_efficiency,
-    ]
+/// The numbers of one row, in column order (`None` = empty cell).
+pub fn row(s: &Sample) -> Vec<Option<f64>> {
+    csv_columns().map(|q| q.read.value(s)).collect()
 }
 
 /// Writes samples as CSV into an [`AtomicFile`].
 #[derive(Debug)]
 pub struct CsvSink {
     file: AtomicFile,
+    /// How each column is read, in order (looked up once).
+    columns: Vec<Read>,
     line: Vec<u8>,
     rows: u64,
 }
@@ -121,7 +42,7 @@ impl CsvSink {
     /// Writes into `file` (a path, standard output, a device) and writes the header.
     pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
         writeln!(file, "{}", header())?;
-        Ok(Self { file, line: Vec::with_capacity(512), rows: 0 })
+        Ok(Self { file, columns: csv_columns().map(|q| q.read).collect(), line: Vec::with_capacity(512), rows: 0 })
     }
 
     /// Rows written.
@@ -138,12 +59,12 @@ impl CsvSink {
 impl Sink for CsvSink {
     fn sample(&mut self, s: &Sample) -> io::Result<()> {
         self.line.clear();
-        for (i, v) in row(s).iter().enumerate() {
+        for (i, read) in self.columns.iter().enumerate() {
             if i > 0 {
                 self.line.push(b',');
             }
-            if let Some(x) = v {
-                write_shortest(&mut self.line, *x);
+            if let Some(x) = read.value(s) {
+                write_shortest(&mut self.line, x);
             }
         }
         self.line.push(b'\n');
@@ -166,7 +87,7 @@ mod tests {
                 && h.ends_with(",se_share [1],ae_rate [W],ae_efficiency [1]"),
             "{h}"
         );
-        assert_eq!(h.split(',').count(), COLUMNS.len());
-        assert_eq!(row(&Sample::default()).len(), COLUMNS.len());
+        assert_eq!(h.split(',').count(), 38);
+        assert_eq!(row(&Sample::default()).len(), 38);
     }
 }

@@ -10,13 +10,14 @@ mod eval;
 mod event_kind;
 mod layout;
 mod limits;
+pub mod quantity;
 mod sample;
 
 pub use eval::Snapshot;
 pub use event_kind::EventKind;
 pub use layout::{Layout, MechKind, StateFeatures, MAX_STATES};
 pub use limits::Impossible;
-pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
+pub use sample::{EventTotals, Sample};
 
 use crate::analytic::HillParams;
 use crate::laws::{ForceLength, SerialElastic};

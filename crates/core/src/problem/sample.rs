@@ -24,7 +24,8 @@ impl EventTotals {
     }
 }
 
-/// Everything logged at one output time. Units SI; velocities are time derivatives of
+/// Everything logged at one output time (each number's name, unit and description:
+/// [`super::quantity::QUANTITIES`]). Units SI; velocities are time derivatives of
 /// lengths (shortening negative).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
@@ -89,64 +90,6 @@ pub struct Sample {
     /// PDE) delivers into the SE per energy it turns over, where that work is positive;
     /// `None` otherwise. Equals Eq. (21) at an equilibrium-closure steady state.
     pub ae_efficiency: Option<f64>,
-}
-
-/// Every quantity a [`Sample`] carries, by its output name, with its SI unit (`1` for
-/// dimensionless). The one table of units: CSV headers (`t [s]`) are built from it and
-/// the MCAP schemas are checked against it.
-pub const QUANTITIES: [(&str, &str); 41] = [
-    ("t", "s"),
-    ("q", "1"),
-    ("u", "1"),
-    ("l_m", "m"),
-    ("l_se", "m"),
-    ("l_ae", "m"),
-    ("v_m", "m/s"),
-    ("v_se", "m/s"),
-    ("v_ae", "m/s"),
-    ("a_m", "m/s^2"),
-    ("f_m", "N"),
-    ("f_se", "N"),
-    ("f_ae", "N"),
-    ("f_m0", "N"),
-    ("f_pde", "N"),
-    ("d_pde", "N*s/m"),
-    ("f_sde", "N"),
-    ("d_se", "N*s/m"),
-    ("kappa_eff", "1"),
-    ("cmd_length", "m"),
-    ("cmd_force", "N"),
-    ("load_velocity", "m/s"),
-    ("p_m", "W"),
-    ("p_ae", "W"),
-    ("p_pde", "W"),
-    ("p_se", "W"),
-    ("p_sde", "W"),
-    ("e_se", "J"),
-    ("w_m", "J"),
-    ("w_ae", "J"),
-    ("q_pde", "J"),
-    ("q_sde", "J"),
-    ("q_events", "J"),
-    ("residual", "J"),
-    ("h0", "W"),
-    ("q_h0", "J"),
-    ("enthalpy_rate", "W"),
-    ("efficiency", "1"),
-    ("se_share", "1"),
-    ("ae_rate", "W"),
-    ("ae_efficiency", "1"),
-];
-
-/// The unit of a sample quantity by its output name (see [`QUANTITIES`]).
-pub fn quantity_unit(name: &str) -> Option<&'static str> {
-    QUANTITIES.iter().find(|(n, _)| *n == name).map(|(_, u)| *u)
-}
-
-/// A column header `name [unit]`; panics on a name missing from [`QUANTITIES`] (a
-/// programming error caught by the tests of every table built with it).
-pub fn column_header(name: &str) -> String {
-    format!("{name} [{}]", quantity_unit(name).unwrap_or_else(|| panic!("{name} is not a sample quantity")))
 }
 
 impl Problem {

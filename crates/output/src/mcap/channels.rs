@@ -1,15 +1,14 @@
-//! The six channels: one table of fields per channel drives both its JSON Schema and the
-//! writing of its messages, so the two cannot drift apart.
-//!
-//! Quantities and their equations (seed paper, Günther & Schmitt): lengths and velocities
-//! of the three-element model (Fig. 1), `F_PDE = d_PDE · dl_AE/dt` with `d_PDE` of Eq. (4),
-//! the emergent gearing ratio `kappa_eff = (dl_SE/dt)/(dl_M/dt)` (the quantity Eq. 8 holds
-//! fixed), powers and the energy balance of Section 3.2, the enthalpy rate of Eq. (20),
-//! the efficiency of Eq. (21) and the maintenance heat of Eq. (22).
+//! The six channels. Each channel's fields drive both its JSON Schema and the writing
+//! of its messages, so the two cannot drift apart. The four sampled channels take their
+//! fields from the one table of sample quantities
+//! ([`sedof_core::problem::quantity::QUANTITIES`], which cites the paper's equations);
+//! only `/protocol`'s `mode` (a string derived from the sample) and the step and event
+//! channels are listed here.
 
 #[cfg(test)]
 use super::json::Obj;
 use sedof_core::integrate::StepRecord;
+use sedof_core::problem::quantity::{channel_fields, Channel, Quantity, Read};
 use sedof_core::problem::{Event, EventKind, Sample};
 
 use serde_json::{json, Map, Value};
@@ -28,12 +27,41 @@ pub(crate) enum Get<T> {
     Str(fn(&T) -> &'static str, &'static [&'static str]),
 }
 
+impl<T> Clone for Get<T> {
+    fn clone(&self) -> Self {
+        match self {
+            Get::Num(g) => Get::Num(*g),
+            Get::Opt(g) => Get::Opt(*g),
+            Get::Int(g) => Get::Int(*g),
+            Get::Bool(g) => Get::Bool(*g),
+            Get::Str(g, v) => Get::Str(*g, v),
+        }
+    }
+}
+
 /// One property of a channel's messages.
 pub(crate) struct Field<T> {
     pub(crate) name: &'static str,
     pub(crate) unit: &'static str,
     pub(crate) doc: &'static str,
     pub(crate) get: Get<T>,
+}
+
+impl<T> Clone for Field<T> {
+    fn clone(&self) -> Self {
+        Field { name: self.name, unit: self.unit, doc: self.doc, get: self.get.clone() }
+    }
+}
+
+impl Field<Sample> {
+    /// The field of a sample quantity.
+    fn of(q: &Quantity) -> Self {
+        let get = match q.read {
+            Read::Num(g) => Get::Num(g),
+            Read::Opt(g) => Get::Opt(g),
+        };
+        Field { name: q.name, unit: q.unit, doc: q.doc, get }
+    }
 }
 
 const fn f<T>(name: &'static str, unit: &'static str, doc: &'static str, get: Get<T>) -> Field<T> {
@@ -100,88 +128,59 @@ pub const TOPICS: [&str; 6] =
 /// Topics with one message per output grid point.
 pub const SAMPLED_TOPICS: [&str; 4] = ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol"];
 
-pub(crate) const STATE: &[Field<Sample>] = &[
-    f("t", "s", "Simulation time", Get::Num(|s| s.s.t)),
-    f("q", "1", "Activation q in [0, 1]", Get::Num(|s| s.s.q)),
-    f("u", "1", "Input signal: neural excitation u with activation dynamics, else equal to q", Get::Num(|s| s.s.u)),
-    f("l_m", "m", "Muscle length l_M (outer end)", Get::Num(|s| s.s.l_m)),
-    f("l_se", "m", "Serial elastic element length l_SE", Get::Num(|s| s.s.l_se)),
-    f("l_ae", "m", "Active element (= parallel damper) length l_AE = l_M - l_SE", Get::Num(|s| s.s.l_ae)),
-    f("v_m", "m/s", "Muscle velocity dl_M/dt (shortening negative)", Get::Num(|s| s.s.v_m)),
-    f("v_se", "m/s", "SE velocity dl_SE/dt", Get::Num(|s| s.s.v_se)),
-    f("v_ae", "m/s", "AE velocity dl_AE/dt", Get::Num(|s| s.s.v_ae)),
-    f("a_m", "m/s^2", "Muscle acceleration d2l_M/dt2 (inertial phases, else 0)", Get::Num(|s| s.s.a_m)),
-    f(
-        "kappa_eff",
-        "1",
-        "Emergent gearing ratio (dl_SE/dt)/(dl_M/dt), cf. Eq. 8; absent while |dl_M/dt| < 1e-9 m/s",
-        Get::Opt(|s| s.kappa_eff),
+/// A channel of the file: topic, schema name and description.
+pub(crate) struct Spec {
+    pub topic: &'static str,
+    pub schema_name: &'static str,
+    pub description: &'static str,
+}
+
+/// The sampled channels, in [`Channel::ALL`] order.
+pub(crate) const SAMPLED: [(Channel, Spec); 4] = [
+    (
+        Channel::State,
+        Spec {
+            topic: "/muscle/state",
+            schema_name: "sedof.MuscleState",
+            description: "Lengths, velocities and activation of the three-element muscle at one output time",
+        },
+    ),
+    (
+        Channel::Forces,
+        Spec {
+            topic: "/muscle/forces",
+            schema_name: "sedof.MuscleForces",
+            description: "Forces of the muscle and its elements at one output time",
+        },
+    ),
+    (
+        Channel::Energy,
+        Spec {
+            topic: "/muscle/energy",
+            schema_name: "sedof.MuscleEnergy",
+            description: "Powers, energies and the energy balance (Section 3.2) at one output time",
+        },
+    ),
+    (
+        Channel::Protocol,
+        Spec {
+            topic: "/protocol",
+            schema_name: "sedof.Protocol",
+            description: "What the protocol commands at the outer end, and the activation, at one output time",
+        },
     ),
 ];
 
-pub(crate) const FORCES: &[Field<Sample>] = &[
-    f("t", "s", "Simulation time", Get::Num(|s| s.s.t)),
-    f("f_m", "N", "Muscle force F_M at the outer end", Get::Num(|s| s.s.f_m)),
-    f("f_se", "N", "Elastic force of the serial element F_SE(l_SE)", Get::Num(|s| s.s.f_se)),
-    f("f_ae", "N", "Active element force F_AE", Get::Num(|s| s.s.f_ae)),
-    f("f_m0", "N", "Isometric force F_M,0 = q * F_AE,max * f_L(l_AE)", Get::Num(|s| s.s.f_m0)),
-    f("f_pde", "N", "Parallel damper force F_PDE = d_PDE * dl_AE/dt", Get::Num(|s| s.s.f_pde)),
-    f("d_pde", "N*s/m", "Parallel damper coefficient d_PDE(F_M) of Eq. 4", Get::Num(|s| s.s.d_pde)),
-    f("f_sde", "N", "Serial damper force (0 without a serial damper)", Get::Num(|s| s.s.f_sde)),
-    f("d_se", "N*s/m", "Serial damper coefficient (0 without a serial damper)", Get::Num(|s| s.s.d_se)),
-];
+/// The step channel.
+pub(crate) const STEP_SPEC: Spec =
+    Spec { topic: "/solver/step", schema_name: "sedof.SolverStep", description: "One accepted integrator step" };
 
-pub(crate) const ENERGY: &[Field<Sample>] = &[
-    f("t", "s", "Simulation time", Get::Num(|s| s.s.t)),
-    f("p_m", "W", "Power into the muscle P_M = F_M * dl_M/dt", Get::Num(|s| s.p_m)),
-    f("p_ae", "W", "Active element power P_AE = F_AE * dl_AE/dt", Get::Num(|s| s.p_ae)),
-    f(
-        "p_pde",
-        "W",
-        "Power dissipated in the parallel damper d_PDE * (dl_AE/dt)^2 (shortening heat rate h)",
-        Get::Num(|s| s.p_pde),
-    ),
-    f("p_se", "W", "Serial element power F_SE * dl_SE/dt (under gearing F_M * dl_SE/dt)", Get::Num(|s| s.p_se)),
-    f("p_sde", "W", "Power dissipated in the serial damper", Get::Num(|s| s.p_sde)),
-    f("e_se", "J", "Energy stored in the serial element", Get::Num(|s| s.e_se)),
-    f("w_m", "J", "Work done on the muscle W_M, running integral of P_M plus work at events", Get::Num(|s| s.w_m)),
-    f("w_ae", "J", "Running integral of P_AE, W_AE", Get::Num(|s| s.w_ae)),
-    f("q_pde", "J", "Heat dissipated in the parallel damper so far, Q_PDE", Get::Num(|s| s.q_pde)),
-    f("q_sde", "J", "Heat dissipated in the serial damper so far, Q_SDE", Get::Num(|s| s.q_sde)),
-    f("q_events", "J", "Energy lost at events so far", Get::Num(|s| s.q_events)),
-    f(
-        "residual",
-        "J",
-        "Energy-balance residual W_M - (W_AE + Q_PDE + Q_SDE + (E_SE - E_SE(0)) + Q_events); 0 up to solver error",
-        Get::Num(|s| s.residual),
-    ),
-    f("h0", "W", "Maintenance heat rate h_0 (Eq. 22) scaled by q * f_L(l_AE)", Get::Num(|s| s.h0)),
-    f("enthalpy_rate", "W", "Enthalpy rate H = -F_M * dl_M/dt + h + h_0 (Eq. 20)", Get::Num(|s| s.enthalpy_rate)),
-    f(
-        "efficiency",
-        "1",
-        "Mechanical efficiency -F_M * dl_M/dt / H (Eq. 21); absent unless the muscle shortens and does work",
-        Get::Opt(|s| s.efficiency),
-    ),
-    f(
-        "se_share",
-        "1",
-        "Share of the muscle power taken by the SE, P_SE / P_M (Section 3.3); absent where |P_M| is negligible",
-        Get::Opt(|s| s.se_share),
-    ),
-    f(
-        "ae_rate",
-        "W",
-        "AE-side energy rate H_AE = -F_AE * dl_AE/dt + h_0 = H + P_SE: what the active element turns over, without the SE's storage or recoil (equals H at an equilibrium-closure steady state)",
-        Get::Num(|s| s.ae_rate),
-    ),
-    f(
-        "ae_efficiency",
-        "1",
-        "AE-side efficiency -F_M * dl_AE/dt / H_AE (work the contractile side delivers into the SE); absent unless that work is positive",
-        Get::Opt(|s| s.ae_efficiency),
-    ),
-];
+/// The event channel.
+pub(crate) const EVENT_SPEC: Spec = Spec {
+    topic: "/events",
+    schema_name: "sedof.Event",
+    description: "One discontinuity handled between integrations",
+};
 
 /// What holds the outer end: derived from which command the sample carries.
 fn mode(s: &Sample) -> &'static str {
@@ -194,25 +193,38 @@ fn mode(s: &Sample) -> &'static str {
     }
 }
 
-pub(crate) const PROTOCOL: &[Field<Sample>] = &[
-    f("t", "s", "Simulation time", Get::Num(|s| s.s.t)),
-    f(
+/// Fields of a sampled channel that are not sample quantities, placed after the time.
+fn extra(c: Channel) -> &'static [Field<Sample>] {
+    const MODE: &[Field<Sample>] = &[f(
         "mode",
         "1",
         "What holds the outer end: kinematic (commanded length), force_clamp (commanded force) or inertial (free mass)",
         Get::Str(mode, &["kinematic", "force_clamp", "inertial"]),
-    ),
-    f("cmd_length", "m", "Commanded muscle length (kinematic phases, else absent)", Get::Opt(|s| s.cmd_length)),
-    f("cmd_force", "N", "Commanded force (force-clamp phases, else absent)", Get::Opt(|s| s.cmd_force)),
-    f(
-        "load_velocity",
-        "m/s",
-        "Velocity of the load (inertial phases after release, else absent)",
-        Get::Opt(|s| s.load_velocity),
-    ),
-    f("q", "1", "Activation q in [0, 1]", Get::Num(|s| s.s.q)),
-    f("u", "1", "Input signal: neural excitation u with activation dynamics, else equal to q", Get::Num(|s| s.s.u)),
-];
+    )];
+    match c {
+        Channel::Protocol => MODE,
+        Channel::State | Channel::Forces | Channel::Energy => &[],
+    }
+}
+
+/// The fields of sampled channel `c`: its quantities from the table, with the
+/// channel's own extra fields after the time stamp.
+pub(crate) fn sampled_fields(c: Channel) -> Vec<Field<Sample>> {
+    let mut fields: Vec<Field<Sample>> = channel_fields(c).map(Field::of).collect();
+    fields.splice(1..1, extra(c).iter().cloned());
+    fields
+}
+
+/// Every channel's topic, schema name and JSON Schema, in file order ([`TOPICS`]).
+pub(crate) fn schemas() -> Vec<(&'static str, &'static str, Value)> {
+    let mut out: Vec<_> = SAMPLED
+        .iter()
+        .map(|(c, sp)| (sp.topic, sp.schema_name, schema(sp.schema_name, sp.description, &sampled_fields(*c))))
+        .collect();
+    out.push((STEP_SPEC.topic, STEP_SPEC.schema_name, schema(STEP_SPEC.schema_name, STEP_SPEC.description, STEP)));
+    out.push((EVENT_SPEC.topic, EVENT_SPEC.schema_name, schema(EVENT_SPEC.schema_name, EVENT_SPEC.description, EVENT)));
+    out
+}
 
 /// `Method::name` of every method (a test keeps this in step with `Method::ALL`).
 const METHOD_NAMES: [&str; 6] = ["auto", "dopri5", "bdf", "esdirk34", "tr_bdf2", "tsit45"];
@@ -260,33 +272,28 @@ mod tests {
     use super::*;
     use sedof_core::scenario::Method;
 
-    /// The sampled channels and the CSV take their units from one table
-    /// (`sedof_core::problem::QUANTITIES`): every field named there has its unit here.
+    /// Today's field order of every sampled channel, kept by the table's order.
     #[test]
-    fn sampled_fields_carry_the_units_of_the_quantity_table() {
-        let mut checked = 0;
-        for fields in [STATE, FORCES, ENERGY, PROTOCOL] {
-            for fd in fields {
-                if let Some(unit) = sedof_core::problem::quantity_unit(fd.name) {
-                    assert_eq!(fd.unit, unit, "{}", fd.name);
-                    checked += 1;
-                }
-            }
-        }
-        assert!(checked >= 36, "{checked} fields checked");
+    fn sampled_channels_keep_their_field_order() {
+        let names = |c| sampled_fields(c).iter().map(|f| f.name).collect::<Vec<_>>().join(",");
+        assert_eq!(names(Channel::State), "t,q,u,l_m,l_se,l_ae,v_m,v_se,v_ae,a_m,kappa_eff");
+        assert_eq!(names(Channel::Forces), "t,f_m,f_se,f_ae,f_m0,f_pde,d_pde,f_sde,d_se");
+        assert_eq!(
+            names(Channel::Energy),
+            "t,p_m,p_ae,p_pde,p_se,p_sde,e_se,w_m,w_ae,q_pde,q_sde,q_events,residual,h0,enthalpy_rate,efficiency,se_share,ae_rate,ae_efficiency"
+        );
+        assert_eq!(names(Channel::Protocol), "t,mode,cmd_length,cmd_force,load_velocity,q,u");
+        let topics: Vec<&str> = schemas().iter().map(|s| s.0).collect();
+        assert_eq!(topics, TOPICS);
+        assert_eq!(SAMPLED.map(|s| s.1.topic), SAMPLED_TOPICS);
+        assert_eq!(SAMPLED.map(|s| s.0), Channel::ALL);
     }
 
     /// The JSON writer copies field names without escaping them.
     #[test]
     fn every_field_name_is_a_plain_identifier() {
-        let names = STATE
-            .iter()
-            .map(|f| f.name)
-            .chain(FORCES.iter().map(|f| f.name))
-            .chain(ENERGY.iter().map(|f| f.name))
-            .chain(PROTOCOL.iter().map(|f| f.name))
-            .chain(STEP.iter().map(|f| f.name))
-            .chain(EVENT.iter().map(|f| f.name));
+        let sampled = Channel::ALL.iter().flat_map(|&c| sampled_fields(c)).map(|f| f.name);
+        let names = sampled.chain(STEP.iter().map(|f| f.name)).chain(EVENT.iter().map(|f| f.name));
         for n in names {
             assert!(crate::mcap::json::plain_key(n), "{n:?}");
         }
@@ -300,9 +307,10 @@ mod tests {
 
     #[test]
     fn every_property_names_its_unit_and_optional_fields_are_not_required() {
-        let s = schema("x", "y", STATE);
+        let state = sampled_fields(Channel::State);
+        let s = schema("x", "y", &state);
         let props = s["properties"].as_object().unwrap();
-        assert_eq!(props.len(), STATE.len());
+        assert_eq!(props.len(), state.len());
         for (k, p) in props {
             let d = p["description"].as_str().unwrap();
             assert!(d.ends_with(']') && d.contains(" ["), "{k}: {d}");
@@ -311,6 +319,6 @@ mod tests {
         assert_eq!(props["l_m"]["type"], "number");
         let required: Vec<&str> = s["required"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
         assert!(required.contains(&"l_m") && !required.contains(&"kappa_eff"));
-        assert_eq!(required.len(), STATE.len() - 1);
+        assert_eq!(required.len(), state.len() - 1);
     }
 }

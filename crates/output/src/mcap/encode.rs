@@ -14,6 +14,7 @@
 use super::channels::{self, Field, Get};
 use super::json;
 use sedof_core::integrate::StepRecord;
+use sedof_core::problem::quantity::Channel;
 use sedof_core::problem::{Event, Sample};
 use std::io::Write as _;
 
@@ -33,12 +34,12 @@ impl Encoders {
     pub fn new() -> Self {
         let mut n = Numbers::new();
         Encoders {
-            state: Encoder::new(channels::STATE, &mut n),
-            forces: Encoder::new(channels::FORCES, &mut n),
-            energy: Encoder::new(channels::ENERGY, &mut n),
-            protocol: Encoder::new(channels::PROTOCOL, &mut n),
-            step: Encoder::new(channels::STEP, &mut n),
-            event: Encoder::new(channels::EVENT, &mut n),
+            state: Encoder::new(channels::sampled_fields(Channel::State), &mut n),
+            forces: Encoder::new(channels::sampled_fields(Channel::Forces), &mut n),
+            energy: Encoder::new(channels::sampled_fields(Channel::Energy), &mut n),
+            protocol: Encoder::new(channels::sampled_fields(Channel::Protocol), &mut n),
+            step: Encoder::new(channels::STEP.to_vec(), &mut n),
+            event: Encoder::new(channels::EVENT.to_vec(), &mut n),
             numbers: n,
         }
     }
@@ -89,7 +90,7 @@ impl Numbers {
 
 /// Writes the messages of one channel.
 pub(crate) struct Encoder<T: 'static> {
-    fields: &'static [Field<T>],
+    fields: Vec<Field<T>>,
     /// `,"name":` per field.
     keys: Vec<Box<[u8]>>,
     /// Number slot per field (unused for non-numeric fields).
@@ -98,7 +99,7 @@ pub(crate) struct Encoder<T: 'static> {
 
 impl<T: 'static> Encoder<T> {
     /// Precomputes the keys and takes number slots from `numbers`.
-    pub fn new(fields: &'static [Field<T>], numbers: &mut Numbers) -> Self {
+    pub fn new(fields: Vec<Field<T>>, numbers: &mut Numbers) -> Self {
         debug_assert!(fields.iter().all(|f| json::plain_key(f.name)));
         let keys = fields.iter().map(|f| format!(",\"{}\":", f.name).into_bytes().into_boxed_slice()).collect();
         let slots = fields.iter().map(|f| if f.name == "t" { 0 } else { numbers.add() }).collect();
@@ -148,7 +149,7 @@ impl<T: 'static> Encoder<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mcap::channels::{ENERGY, EVENT, FORCES, PROTOCOL, STATE, STEP};
+    use crate::mcap::channels::{sampled_fields, EVENT, STEP};
 
     fn samples() -> Vec<Sample> {
         let text = include_str!("../../../../bench/scenarios/quick-release-1s.json");
@@ -172,8 +173,8 @@ mod tests {
     #[test]
     fn cached_numbers_give_the_same_bytes_as_the_plain_writer() {
         let mut numbers = Numbers::new();
-        let tables = [STATE, FORCES, ENERGY, PROTOCOL];
-        let encoders: Vec<_> = tables.iter().map(|t| Encoder::new(t, &mut numbers)).collect();
+        let tables = Channel::ALL.map(sampled_fields);
+        let encoders: Vec<_> = tables.iter().map(|t| Encoder::new(t.clone(), &mut numbers)).collect();
         let mut odd = samples();
         // Values that repeat, turn non-finite and vanish (an optional field), in turn.
         odd[3].s.f_ae = f64::NAN;
@@ -181,7 +182,7 @@ mod tests {
         odd[5].s.q = odd[4].s.q;
         let mut repeats = 0;
         for (k, s) in odd.iter().enumerate() {
-            for (e, fields) in encoders.iter().zip(tables) {
+            for (e, fields) in encoders.iter().zip(&tables) {
                 let mut fast = Vec::new();
                 e.encode(&mut numbers, &mut fast, s);
                 let mut plain = Vec::new();
@@ -200,7 +201,7 @@ mod tests {
             switched: true,
         };
         let ev = Event { t: 0.2, kind: sedof_core::problem::EventKind::Release, jump: -3.0, work: 0.0, loss: 1e-3 };
-        let (es, ee) = (Encoder::new(STEP, &mut numbers), Encoder::new(EVENT, &mut numbers));
+        let (es, ee) = (Encoder::new(STEP.to_vec(), &mut numbers), Encoder::new(EVENT.to_vec(), &mut numbers));
         let (mut a, mut b) = (Vec::new(), Vec::new());
         es.encode(&mut numbers, &mut a, &step);
         channels::encode(&mut b, STEP, &step);

@@ -191,56 +191,8 @@ impl<W: Write + Send + 'static> McapSink<W> {
         backlog: usize,
     ) -> io::Result<Self> {
         let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
-        let specs: [(&str, &str, serde_json::Value); 6] = [
-            (
-                "/muscle/state",
-                "sedof.MuscleState",
-                channels::schema(
-                    "sedof.MuscleState",
-                    "Lengths, velocities and activation of the three-element muscle at one output time",
-                    channels::STATE,
-                ),
-            ),
-            (
-                "/muscle/forces",
-                "sedof.MuscleForces",
-                channels::schema(
-                    "sedof.MuscleForces",
-                    "Forces of the muscle and its elements at one output time",
-                    channels::FORCES,
-                ),
-            ),
-            (
-                "/muscle/energy",
-                "sedof.MuscleEnergy",
-                channels::schema(
-                    "sedof.MuscleEnergy",
-                    "Powers, energies and the energy balance (Section 3.2) at one output time",
-                    channels::ENERGY,
-                ),
-            ),
-            (
-                "/protocol",
-                "sedof.Protocol",
-                channels::schema(
-                    "sedof.Protocol",
-                    "What the protocol commands at the outer end, and the activation, at one output time",
-                    channels::PROTOCOL,
-                ),
-            ),
-            (
-                "/solver/step",
-                "sedof.SolverStep",
-                channels::schema("sedof.SolverStep", "One accepted integrator step", channels::STEP),
-            ),
-            (
-                "/events",
-                "sedof.Event",
-                channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
-            ),
-        ];
         let mut ids = [0u16; SLOTS];
-        for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
+        for (i, (topic, schema_name, schema)) in channels::schemas().iter().enumerate() {
             let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
             ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
         }
