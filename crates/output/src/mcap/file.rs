@@ -10,6 +10,7 @@
 
 use super::chunk::{ChunkBuf, SLOTS};
 use super::record::{self, ChunkHead, ChunkIndex, Placed, Statistics};
+use super::writer::RecordWriter;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
@@ -33,8 +34,29 @@ pub(crate) struct FileWriter<W: Write> {
 }
 
 impl<W: Write> FileWriter<W> {
+    /// Writes `self.buf` to the data section.
+    fn flush_buf(&mut self) -> io::Result<()> {
+        self.crc.update(&self.buf);
+        self.out.write_all(&self.buf)?;
+        self.pos += self.buf.len() as u64;
+        self.buf.clear();
+        Ok(())
+    }
+
+    /// Writes bytes of the data section.
+    fn data(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.crc.update(bytes);
+        self.out.write_all(bytes)?;
+        self.pos += bytes.len() as u64;
+        Ok(())
+    }
+}
+
+impl<W: Write> RecordWriter for FileWriter<W> {
+    type Out = W;
+
     /// Writes the magic and the header record.
-    pub fn new(out: W, library: &str) -> io::Result<Self> {
+    fn start(out: W, library: &str) -> io::Result<Self> {
         let mut f = FileWriter {
             out,
             pos: 0,
@@ -54,33 +76,13 @@ impl<W: Write> FileWriter<W> {
         Ok(f)
     }
 
-    /// Writes `self.buf` to the data section.
-    fn flush_buf(&mut self) -> io::Result<()> {
-        self.crc.update(&self.buf);
-        self.out.write_all(&self.buf)?;
-        self.pos += self.buf.len() as u64;
-        self.buf.clear();
-        Ok(())
-    }
-
-    /// Writes bytes of the data section.
-    fn data(&mut self, bytes: &[u8]) -> io::Result<()> {
-        self.crc.update(bytes);
-        self.out.write_all(bytes)?;
-        self.pos += bytes.len() as u64;
-        Ok(())
-    }
-
-    /// Adds a schema and a channel using it, for channel slot `slot`; ids count from 1.
-    pub fn add_channel(
-        &mut self,
-        slot: usize,
-        topic: &str,
-        schema_name: &str,
-        schema: &[u8],
-        encoding: &str,
-    ) -> io::Result<u16> {
-        let id = (self.channels.len() + 1) as u16;
+    /// Adds a schema and a channel using it; the `k`-th channel is chunk slot `k`, id `k + 1`.
+    fn channel(&mut self, topic: &str, schema_name: &str, schema: &[u8], encoding: &str) -> io::Result<u16> {
+        let slot = self.channels.len();
+        if slot == SLOTS {
+            return Err(io::Error::other(format!("{topic}: at most {SLOTS} channels per file")));
+        }
+        let id = (slot + 1) as u16;
         record::schema(&mut self.buf, id, schema_name, "jsonschema", schema);
         record::channel(&mut self.buf, id, id, topic, encoding);
         self.flush_buf()?;
@@ -93,7 +95,7 @@ impl<W: Write> FileWriter<W> {
     }
 
     /// Writes a metadata record.
-    pub fn metadata(&mut self, name: &str, m: &BTreeMap<String, String>) -> io::Result<()> {
+    fn metadata(&mut self, name: &str, m: &BTreeMap<String, String>) -> io::Result<()> {
         let offset = self.pos;
         record::metadata(&mut self.buf, name, m);
         let length = self.buf.len() as u64;
@@ -104,7 +106,7 @@ impl<W: Write> FileWriter<W> {
     }
 
     /// Writes an attachment record.
-    pub fn attachment(&mut self, name: &str, media_type: &str, data: &[u8]) -> io::Result<()> {
+    fn attachment(&mut self, name: &str, media_type: &str, data: &[u8]) -> io::Result<()> {
         let offset = self.pos;
         record::attachment(&mut self.buf, name, media_type, data);
         let length = self.buf.len() as u64;
@@ -121,7 +123,7 @@ impl<W: Write> FileWriter<W> {
     }
 
     /// Writes a sealed chunk and its message indexes.
-    pub fn chunk(&mut self, c: &ChunkBuf) -> io::Result<()> {
+    fn chunk(&mut self, c: &ChunkBuf) -> io::Result<()> {
         let Some(sealed) = c.sealed else { return Err(io::Error::other("chunk written before it was sealed")) };
         if c.messages == 0 {
             return Ok(());
@@ -177,7 +179,7 @@ impl<W: Write> FileWriter<W> {
 
     /// Writes Data End, the summary section, the footer and the closing magic; returns
     /// the output.
-    pub fn finish(mut self) -> io::Result<W> {
+    fn finish(mut self) -> io::Result<W> {
         record::data_end(&mut self.buf, self.crc.clone().finalize());
         self.flush_buf()?;
         let summary_start = self.pos;

@@ -38,22 +38,28 @@
 
 mod batch;
 mod channels;
+mod chosen;
 mod chunk;
 mod encode;
 mod file;
 pub mod inspect;
 mod json;
+mod json_file;
 mod meta;
+mod options;
 mod pipe;
 mod record;
+mod writer;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
+pub use json_file::{JsonChannel, JsonMcap};
 pub use meta::RunInfo;
+pub use options::{Compression, McapOptions, ScenarioFile};
 
 use crate::atomic::AtomicFile;
 use batch::{Batch, Item};
+use chosen::Writer;
 use chunk::SLOTS;
-use file::FileWriter;
 use pipe::Pipe;
 use sedof_core::integrate::{Sink, StepRecord};
 use sedof_core::problem::{Event, Problem, Sample};
@@ -62,89 +68,13 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
-
-/// Chunk compression.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Compression {
-    /// Uncompressed chunks.
-    None,
-    /// LZ4 frames: fast to read; on these messages no faster to write than zstd level 1,
-    /// and larger (see `docs/benchmarks.md`).
-    Lz4,
-    /// Zstandard at level 1: the default. Measured on JSON muscle samples it writes
-    /// smaller files than zstd's own default level 3, and faster; see
-    /// `docs/benchmarks.md` ("MCAP logging").
-    #[default]
-    Zstd,
-}
-
-impl Compression {
-    /// Every choice, in the order `--help` lists them.
-    pub const ALL: [Compression; 3] = [Compression::None, Compression::Lz4, Compression::Zstd];
-
-    /// The name used on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Compression::None => "none",
-            Compression::Lz4 => "lz4",
-            Compression::Zstd => "zstd",
-        }
-    }
-
-    /// The compressor's level (zstd 1; LZ4 and none ignore it).
-    fn level(self) -> u32 {
-        match self {
-            Compression::Zstd => 1,
-            Compression::Lz4 | Compression::None => 0,
-        }
-    }
-
-    /// The chunk record's `compression` string.
-    fn mcap_name(self) -> &'static str {
-        match self {
-            Compression::None => "",
-            Compression::Lz4 => "lz4",
-            Compression::Zstd => "zstd",
-        }
-    }
-}
-
-impl fmt::Display for Compression {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// The scenario file as given, stored as an attachment.
-#[derive(Debug, Clone, Copy)]
-pub struct ScenarioFile<'a> {
-    /// Attachment name (the file name, without folders, so that the bytes do not depend
-    /// on where the run was started).
-    pub name: &'a str,
-    /// The file's bytes.
-    pub bytes: &'a [u8],
-}
-
-/// Writer settings.
-#[derive(Debug, Clone, Copy)]
-pub struct McapOptions {
-    /// Chunk compression.
-    pub compression: Compression,
-    /// Target uncompressed chunk size in bytes.
-    pub chunk_size: u64,
-}
-
-impl Default for McapOptions {
-    fn default() -> Self {
-        Self { compression: Compression::default(), chunk_size: 1 << 20 }
-    }
-}
+use writer::RecordWriter;
 
 /// Streams a run into an MCAP file (any `Write`; [`McapSink::create`] for a file that
 /// appears only when finished).
 pub struct McapSink<W: Write + Send + 'static = AtomicFile> {
     /// The batches on their way to the writer thread.
-    pipe: Option<Pipe<W>>,
+    pipe: Option<Pipe<Writer<W>>>,
     /// The batch being filled: what the run hands over is copied into it.
     batch: Batch,
     chunk_size: usize,
@@ -190,11 +120,11 @@ impl<W: Write + Send + 'static> McapSink<W> {
         opts: &McapOptions,
         backlog: usize,
     ) -> io::Result<Self> {
-        let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
+        let mut f = Writer::start(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
         let mut ids = [0u16; SLOTS];
         for (i, (topic, schema_name, schema)) in channels::schemas().iter().enumerate() {
             let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-            ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
+            ids[i] = f.channel(topic, schema_name, &data, "json")?;
         }
         for m in meta::start_records(problem) {
             f.metadata(&m.name, &m.metadata)?;
@@ -353,7 +283,7 @@ mod tests {
             wall_time_s: None,
         };
         let slow = sink.finish(&info).unwrap().0;
-        assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
+        assert!(peak <= Pipe::<Writer<Slow>>::MAX_SLOTS, "queue grew to {peak}");
         let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
         assert!(slow == fast.unwrap().0.into_inner(), "a slow disk changed the file");
     }

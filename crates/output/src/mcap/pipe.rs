@@ -13,10 +13,10 @@
 use super::batch::Batch;
 use super::chunk::{ChunkBuf, Packer, SLOTS};
 use super::encode::Encoders;
-use super::file::FileWriter;
+use super::writer::RecordWriter;
 use super::Compression;
 use std::collections::VecDeque;
-use std::io::{self, Write};
+use std::io;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 
@@ -130,9 +130,9 @@ impl Shared {
 }
 
 /// The simulation thread's end of the pipeline.
-pub(crate) struct Pipe<W: Write + Send + 'static> {
+pub(crate) struct Pipe<F: RecordWriter + Send + 'static> {
     shared: Arc<Shared>,
-    worker: Option<JoinHandle<(FileWriter<W>, io::Result<()>)>>,
+    worker: Option<JoinHandle<(F, io::Result<()>)>>,
     builder: Builder,
     capacity: usize,
     /// Open batches at which this thread builds one itself ([`BACKLOG`] in every sink;
@@ -140,12 +140,12 @@ pub(crate) struct Pipe<W: Write + Send + 'static> {
     backlog: usize,
 }
 
-impl<W: Write + Send + 'static> Pipe<W> {
+impl<F: RecordWriter + Send + 'static> Pipe<F> {
     /// Starts the writer thread on `file`; chunks get `capacity` bytes of room, and this
     /// thread builds a batch itself once `backlog` open batches wait (1: always; a huge
     /// number: only when the queue is full).
     pub fn start(
-        file: FileWriter<W>,
+        file: F,
         ids: [u16; SLOTS],
         compression: Compression,
         capacity: usize,
@@ -207,7 +207,7 @@ impl<W: Write + Send + 'static> Pipe<W> {
 
     /// Builds whatever is still open (beside the writer), waits for the writer to write
     /// everything, and returns the file and the JSON payload bytes of all chunks.
-    pub fn finish(mut self) -> io::Result<(FileWriter<W>, u64)> {
+    pub fn finish(mut self) -> io::Result<(F, u64)> {
         loop {
             let job = {
                 let mut st = self.shared.lock();
@@ -239,7 +239,7 @@ impl<W: Write + Send + 'static> Pipe<W> {
     #[cfg(test)]
     pub const MAX_SLOTS: usize = MAX_SLOTS;
 
-    fn join(&mut self) -> (Option<FileWriter<W>>, io::Result<()>) {
+    fn join(&mut self) -> (Option<F>, io::Result<()>) {
         match self.worker.take() {
             Some(h) => match h.join() {
                 Ok((f, r)) => (Some(f), r),
@@ -250,7 +250,7 @@ impl<W: Write + Send + 'static> Pipe<W> {
     }
 }
 
-impl<W: Write + Send + 'static> Drop for Pipe<W> {
+impl<F: RecordWriter + Send + 'static> Drop for Pipe<F> {
     /// Without [`Pipe::finish`] (an error path) the writer stops at once, leaving the rest
     /// unwritten; the file itself is the caller's to discard.
     fn drop(&mut self) {
@@ -269,12 +269,7 @@ impl<W: Write + Send + 'static> Drop for Pipe<W> {
 /// The writer thread: writes built chunks from the front, builds the oldest open batch
 /// otherwise, and sleeps when neither is possible. Ends when the queue is closed and
 /// empty (or abandoned); returns the file and its first error.
-fn writer<W: Write>(
-    mut file: FileWriter<W>,
-    shared: &Shared,
-    mut builder: Builder,
-    capacity: usize,
-) -> (FileWriter<W>, io::Result<()>) {
+fn writer<F: RecordWriter>(mut file: F, shared: &Shared, mut builder: Builder, capacity: usize) -> (F, io::Result<()>) {
     // If this thread panics (a `Write` that panics, say), the guard marks the pipe as
     // failed on the way out, so a simulation thread waiting for room wakes up and stops.
     let _guard = PanicGuard(shared);
