@@ -27,9 +27,12 @@ use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
+/// How a sweep sample's quantity is read from its [`Trace`].
+type FromTrace = fn(&Trace) -> Option<f64>;
+
 /// The sample quantities a sweep sample carries, read from its [`Trace`]; name, unit and
 /// description come from the quantity table.
-const TRACED: [(&str, fn(&Trace) -> Option<f64>); 9] = [
+const TRACED: [(&str, FromTrace); 9] = [
     ("t", |r| Some(r.t)),
     ("l_m", |r| Some(r.l_m)),
     ("l_se", |r| Some(r.l_se)),

@@ -23,12 +23,43 @@ pub fn row(s: &Sample) -> Vec<Option<f64>> {
     csv_columns().map(|q| q.read.value(s)).collect()
 }
 
+/// The last value written in a column and its text: a value equal to the previous one
+/// (bit for bit; many columns stay constant for long stretches) is copied, not formatted
+/// again. It only saves work; the text is the same.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    bits: u64,
+    len: u8,
+    text: [u8; 32],
+}
+
+impl Cell {
+    /// Matches no finite value (a NaN pattern, whose cell is empty either way).
+    const EMPTY: Cell = Cell { bits: f64::NAN.to_bits(), len: 0, text: [0; 32] };
+
+    #[inline]
+    fn write(&mut self, line: &mut Vec<u8>, x: f64) {
+        if self.bits == x.to_bits() {
+            line.extend_from_slice(&self.text[..self.len as usize]);
+            return;
+        }
+        let start = line.len();
+        write_shortest(line, x);
+        let text = &line[start..];
+        if text.len() <= self.text.len() {
+            self.text[..text.len()].copy_from_slice(text);
+            self.len = text.len() as u8;
+            self.bits = x.to_bits();
+        }
+    }
+}
+
 /// Writes samples as CSV into an [`AtomicFile`].
 #[derive(Debug)]
 pub struct CsvSink {
     file: AtomicFile,
-    /// How each column is read, in order (looked up once).
-    columns: Vec<Read>,
+    /// How each column is read, in order (looked up once), and its last cell.
+    columns: Vec<(Read, Cell)>,
     line: Vec<u8>,
     rows: u64,
 }
@@ -42,7 +73,12 @@ impl CsvSink {
     /// Writes into `file` (a path, standard output, a device) and writes the header.
     pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
         writeln!(file, "{}", header())?;
-        Ok(Self { file, columns: csv_columns().map(|q| q.read).collect(), line: Vec::with_capacity(512), rows: 0 })
+        Ok(Self {
+            file,
+            columns: csv_columns().map(|q| (q.read, Cell::EMPTY)).collect(),
+            line: Vec::with_capacity(512),
+            rows: 0,
+        })
     }
 
     /// Rows written.
@@ -59,12 +95,12 @@ impl CsvSink {
 impl Sink for CsvSink {
     fn sample(&mut self, s: &Sample) -> io::Result<()> {
         self.line.clear();
-        for (i, read) in self.columns.iter().enumerate() {
+        for (i, (read, cell)) in self.columns.iter_mut().enumerate() {
             if i > 0 {
                 self.line.push(b',');
             }
             if let Some(x) = read.value(s) {
-                write_shortest(&mut self.line, x);
+                cell.write(&mut self.line, x);
             }
         }
         self.line.push(b'\n');
@@ -89,5 +125,20 @@ mod tests {
         );
         assert_eq!(h.split(',').count(), 38);
         assert_eq!(row(&Sample::default()).len(), 38);
+    }
+
+    #[test]
+    fn cached_cells_give_the_text_of_the_plain_formatter() {
+        let values = [0.0, 0.0, -0.0, 1.25, 1.25, f64::NAN, f64::NAN, 1e-7, -2.2250738585072014e-308, 1e21, 1e21, 0.0];
+        let mut cell = Cell::EMPTY;
+        let (mut cached, mut plain) = (Vec::new(), Vec::new());
+        for x in values {
+            cell.write(&mut cached, x);
+            write_shortest(&mut plain, x);
+            cached.push(b',');
+            plain.push(b',');
+        }
+        assert_eq!(String::from_utf8(cached).unwrap(), String::from_utf8(plain).unwrap());
+        assert_eq!(cell.bits, 0f64.to_bits(), "the last value is cached");
     }
 }
