@@ -1,107 +1,57 @@
 //! CSV export: one header row `t [s],q [1],...` (each column `name [unit]`, SI units),
-//! then one row per output sample, every column of [`COLUMNS`]; nothing else (no
-//! comment or units rows). Numbers are the shortest text that parses back to the same
-//! `f64`; a cell is empty where a value is undefined, such as `kappa_eff` while the
-//! muscle does not move.
+//! then one row per output sample; nothing else (no comment or units rows). The columns
+//! are the CSV quantities of the one table, in its order
+//! ([`sedof_core::problem::quantity::csv_columns`]). Numbers are the shortest text that
+//! parses back to the same `f64`; a cell is empty where a value is undefined, such as
+//! `kappa_eff` while the muscle does not move.
 
 use crate::atomic::AtomicFile;
 use crate::number::write_shortest;
 use sedof_core::integrate::{Flow, Report, Sink};
-use sedof_core::problem::{column_header, Sample};
+use sedof_core::problem::quantity::{csv_columns, Read};
+use sedof_core::problem::Sample;
 use std::io::{self, Write};
 use std::path::Path;
 
-/// Column names, in order; each header cell is `name [unit]` with the unit from
-/// [`sedof_core::problem::QUANTITIES`].
-pub const COLUMNS: [&str; 38] = [
-    "t",
-    "q",
-    "u",
-    "l_m",
-    "l_se",
-    "l_ae",
-    "v_m",
-    "v_se",
-    "v_ae",
-    "f_m",
-    "f_se",
-    "f_ae",
-    "f_pde",
-    "d_pde",
-    "f_sde",
-    "d_se",
-    "kappa_eff",
-    "cmd_length",
-    "cmd_force",
-    "p_m",
-    "p_ae",
-    "p_pde",
-    "p_se",
-    "p_sde",
-    "e_se",
-    "w_m",
-    "w_ae",
-    "q_pde",
-    "q_sde",
-    "q_events",
-    "residual",
-    "h0",
-    "q_h0",
-    "enthalpy_rate",
-    "efficiency",
-    "se_share",
-    "ae_rate",
-    "ae_efficiency",
-];
-
 /// The header row (without its line end): `t [s],q [1],...`.
 pub fn header() -> String {
-    COLUMNS.map(column_header).join(",")
+    csv_columns().map(|q| q.header()).collect::<Vec<_>>().join(",")
 }
 
-/// The numbers of one row, in [`COLUMNS`] order (`None` = empty cell).
-pub fn row(s: &Sample) -> [Option<f64>; 38] {
-    let m = &s.s;
-    [
-        Some(m.t),
-        Some(m.q),
-        Some(m.u),
-        Some(m.l_m),
-        Some(m.l_se),
-        Some(m.l_ae),
-        Some(m.v_m),
-        Some(m.v_se),
-        Some(m.v_ae),
-        Some(m.f_m),
-        Some(m.f_se),
-        Some(m.f_ae),
-        Some(m.f_pde),
-        Some(m.d_pde),
-        Some(m.f_sde),
-        Some(m.d_se),
-        s.kappa_eff,
-        s.cmd_length,
-        s.cmd_force,
-        Some(s.p_m),
-        Some(s.p_ae),
-        Some(s.p_pde),
-        Some(s.p_se),
-        Some(s.p_sde),
-        Some(s.e_se),
-        Some(s.w_m),
-        Some(s.w_ae),
-        Some(s.q_pde),
-        Some(s.q_sde),
-        Some(s.q_events),
-        Some(s.residual),
-        Some(s.h0),
-        Some(s.q_h0),
-        Some(s.enthalpy_rate),
-        s.efficiency,
-        s.se_share,
-        Some(s.ae_rate),
-        s.ae_efficiency,
-    ]
+/// The numbers of one row, in column order (`None` = empty cell).
+pub fn row(s: &Sample) -> Vec<Option<f64>> {
+    csv_columns().map(|q| q.read.value(s)).collect()
+}
+
+/// The last value written in a column and its text: a value equal to the previous one
+/// (bit for bit; many columns stay constant for long stretches) is copied, not formatted
+/// again. It only saves work; the text is the same.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    bits: u64,
+    len: u8,
+    text: [u8; 32],
+}
+
+impl Cell {
+    /// Matches no finite value (a NaN pattern, whose cell is empty either way).
+    const EMPTY: Cell = Cell { bits: f64::NAN.to_bits(), len: 0, text: [0; 32] };
+
+    #[inline]
+    fn write(&mut self, line: &mut Vec<u8>, x: f64) {
+        if self.bits == x.to_bits() {
+            line.extend_from_slice(&self.text[..self.len as usize]);
+            return;
+        }
+        let start = line.len();
+        write_shortest(line, x);
+        let text = &line[start..];
+        if text.len() <= self.text.len() {
+            self.text[..text.len()].copy_from_slice(text);
+            self.len = text.len() as u8;
+            self.bits = x.to_bits();
+        }
+    }
 }
 
 /// Writes samples as CSV into an [`AtomicFile`]; the file appears under its name when the
@@ -109,6 +59,8 @@ pub fn row(s: &Sample) -> [Option<f64>; 38] {
 #[derive(Debug)]
 pub struct CsvSink {
     file: Option<AtomicFile>,
+    /// How each column is read, in order (looked up once), and its last cell.
+    columns: Vec<(Read, Cell)>,
     line: Vec<u8>,
     rows: u64,
 }
@@ -122,7 +74,12 @@ impl CsvSink {
     /// Writes into `file` (a path, standard output, a device) and writes the header.
     pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
         writeln!(file, "{}", header())?;
-        Ok(Self { file: Some(file), line: Vec::with_capacity(512), rows: 0 })
+        Ok(Self {
+            file: Some(file),
+            columns: csv_columns().map(|q| (q.read, Cell::EMPTY)).collect(),
+            line: Vec::with_capacity(512),
+            rows: 0,
+        })
     }
 
     /// Rows written.
@@ -134,12 +91,12 @@ impl CsvSink {
 impl Sink for CsvSink {
     fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
         self.line.clear();
-        for (i, v) in row(s).iter().enumerate() {
+        for (i, (read, cell)) in self.columns.iter_mut().enumerate() {
             if i > 0 {
                 self.line.push(b',');
             }
-            if let Some(x) = v {
-                write_shortest(&mut self.line, *x);
+            if let Some(x) = read.value(s) {
+                cell.write(&mut self.line, x);
             }
         }
         self.line.push(b'\n');
@@ -170,7 +127,22 @@ mod tests {
                 && h.ends_with(",se_share [1],ae_rate [W],ae_efficiency [1]"),
             "{h}"
         );
-        assert_eq!(h.split(',').count(), COLUMNS.len());
-        assert_eq!(row(&Sample::default()).len(), COLUMNS.len());
+        assert_eq!(h.split(',').count(), 38);
+        assert_eq!(row(&Sample::default()).len(), 38);
+    }
+
+    #[test]
+    fn cached_cells_give_the_text_of_the_plain_formatter() {
+        let values = [0.0, 0.0, -0.0, 1.25, 1.25, f64::NAN, f64::NAN, 1e-7, -2.2250738585072014e-308, 1e21, 1e21, 0.0];
+        let mut cell = Cell::EMPTY;
+        let (mut cached, mut plain) = (Vec::new(), Vec::new());
+        for x in values {
+            cell.write(&mut cached, x);
+            write_shortest(&mut plain, x);
+            cached.push(b',');
+            plain.push(b',');
+        }
+        assert_eq!(String::from_utf8(cached).unwrap(), String::from_utf8(plain).unwrap());
+        assert_eq!(cell.bits, 0f64.to_bits(), "the last value is cached");
     }
 }

@@ -11,6 +11,7 @@ mod event_kind;
 mod header;
 mod layout;
 mod limits;
+pub mod quantity;
 mod sample;
 
 pub use eval::Snapshot;
@@ -18,7 +19,7 @@ pub use event_kind::EventKind;
 pub use header::{ClosedForms, RunHeader};
 pub use layout::{Layout, MechKind, StateFeatures, MAX_STATES};
 pub use limits::Impossible;
-pub use sample::{column_header, quantity_unit, EventTotals, Sample, QUANTITIES};
+pub use sample::{EventTotals, Sample};
 
 use crate::analytic::HillParams;
 use crate::laws::{ForceLength, SerialElastic};

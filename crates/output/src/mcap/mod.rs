@@ -38,23 +38,29 @@
 
 mod batch;
 mod channels;
+mod chosen;
 mod chunk;
 mod encode;
 mod file;
 pub mod inspect;
 mod json;
+mod json_file;
 mod meta;
+mod options;
 mod pipe;
 mod record;
+mod writer;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
+pub use json_file::{JsonChannel, JsonMcap};
 pub(crate) use meta::RunInfo;
+pub use options::{Compression, McapOptions, ScenarioFile};
 
 use crate::atomic::AtomicFile;
 use crate::destination::Destination;
 use batch::{Batch, Item};
+use chosen::Writer;
 use chunk::SLOTS;
-use file::FileWriter;
 use pipe::Pipe;
 use sedof_core::integrate::{Flow, Report, Sink, StepRecord};
 use sedof_core::problem::{Event, RunHeader, Sample};
@@ -63,86 +69,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
-
-/// Chunk compression.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Compression {
-    /// Uncompressed chunks.
-    None,
-    /// LZ4 frames: fast to read; on these messages no faster to write than zstd level 1,
-    /// and larger (see `docs/benchmarks.md`).
-    Lz4,
-    /// Zstandard at level 1: the default. Measured on JSON muscle samples it writes
-    /// smaller files than zstd's own default level 3, and faster; see
-    /// `docs/benchmarks.md` ("MCAP logging").
-    #[default]
-    Zstd,
-}
-
-impl Compression {
-    /// Every choice, in the order `--help` lists them.
-    pub const ALL: [Compression; 3] = [Compression::None, Compression::Lz4, Compression::Zstd];
-
-    /// The name used on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Compression::None => "none",
-            Compression::Lz4 => "lz4",
-            Compression::Zstd => "zstd",
-        }
-    }
-
-    /// The compressor's level (zstd 1; LZ4 and none ignore it).
-    fn level(self) -> u32 {
-        match self {
-            Compression::Zstd => 1,
-            Compression::Lz4 | Compression::None => 0,
-        }
-    }
-
-    /// The chunk record's `compression` string.
-    fn mcap_name(self) -> &'static str {
-        match self {
-            Compression::None => "",
-            Compression::Lz4 => "lz4",
-            Compression::Zstd => "zstd",
-        }
-    }
-}
-
-impl fmt::Display for Compression {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// The scenario file as given, stored as an attachment.
-#[derive(Debug, Clone, Copy)]
-pub struct ScenarioFile<'a> {
-    /// Attachment name (the file name, without folders, so that the bytes do not depend
-    /// on where the run was started).
-    pub name: &'a str,
-    /// The file's bytes.
-    pub bytes: &'a [u8],
-}
-
-/// Writer settings.
-#[derive(Debug, Clone, Copy)]
-pub struct McapOptions {
-    /// Chunk compression.
-    pub compression: Compression,
-    /// Target uncompressed chunk size in bytes.
-    pub chunk_size: u64,
-    /// Record the run's wall-clock time in the `run` metadata (two runs of one scenario
-    /// then give different bytes).
-    pub record_timing: bool,
-}
-
-impl Default for McapOptions {
-    fn default() -> Self {
-        Self { compression: Compression::default(), chunk_size: 1 << 20, record_timing: false }
-    }
-}
+use writer::RecordWriter;
 
 /// Streams a run into an MCAP file on any [`Destination`] ([`McapSink::create`] for a
 /// file that appears under its name only when the run is worth keeping).
@@ -154,11 +81,11 @@ impl Default for McapOptions {
 /// removed).
 pub struct McapSink<W: Destination = AtomicFile> {
     /// Before the run begins: the file with its channels.
-    opening: Option<(FileWriter<W>, [u16; SLOTS])>,
+    opening: Option<(Writer<W>, [u16; SLOTS])>,
     /// The scenario file to attach at the beginning.
     attachment: Option<(String, Vec<u8>)>,
     /// The batches on their way to the writer thread (once the run has begun).
-    pipe: Option<Pipe<W>>,
+    pipe: Option<Pipe<Writer<W>>>,
     /// The batch being filled: what the run hands over is copied into it.
     batch: Batch,
     chunk_size: usize,
@@ -200,7 +127,7 @@ impl<W: Destination> McapSink<W> {
         opts: &McapOptions,
         backlog: usize,
     ) -> io::Result<Self> {
-        let mut f = FileWriter::new(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
+        let mut f = Writer::start(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
         let ids = add_channels(&mut f)?;
         // Up to 4 chunks wait between the threads: keep one chunk at most 64 MiB.
         let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 26) as usize;
@@ -272,60 +199,13 @@ impl<W: Destination> McapSink<W> {
     }
 }
 
-/// The six channels with their JSON schemas; returns their ids by slot.
-fn add_channels<W: Write>(f: &mut FileWriter<W>) -> io::Result<[u16; SLOTS]> {
-    let specs: [(&str, &str, serde_json::Value); 6] = [
-        (
-            "/muscle/state",
-            "sedof.MuscleState",
-            channels::schema(
-                "sedof.MuscleState",
-                "Lengths, velocities and activation of the three-element muscle at one output time",
-                channels::STATE,
-            ),
-        ),
-        (
-            "/muscle/forces",
-            "sedof.MuscleForces",
-            channels::schema(
-                "sedof.MuscleForces",
-                "Forces of the muscle and its elements at one output time",
-                channels::FORCES,
-            ),
-        ),
-        (
-            "/muscle/energy",
-            "sedof.MuscleEnergy",
-            channels::schema(
-                "sedof.MuscleEnergy",
-                "Powers, energies and the energy balance (Section 3.2) at one output time",
-                channels::ENERGY,
-            ),
-        ),
-        (
-            "/protocol",
-            "sedof.Protocol",
-            channels::schema(
-                "sedof.Protocol",
-                "What the protocol commands at the outer end, and the activation, at one output time",
-                channels::PROTOCOL,
-            ),
-        ),
-        (
-            "/solver/step",
-            "sedof.SolverStep",
-            channels::schema("sedof.SolverStep", "One accepted integrator step", channels::STEP),
-        ),
-        (
-            "/events",
-            "sedof.Event",
-            channels::schema("sedof.Event", "One discontinuity handled between integrations", channels::EVENT),
-        ),
-    ];
+/// The six channels with their JSON schemas (from the quantity table); returns their
+/// ids by slot.
+fn add_channels<W: Write>(f: &mut Writer<W>) -> io::Result<[u16; SLOTS]> {
     let mut ids = [0u16; SLOTS];
-    for (i, (topic, schema_name, schema)) in specs.iter().enumerate() {
+    for (i, (topic, schema_name, schema)) in channels::schemas().iter().enumerate() {
         let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-        ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
+        ids[i] = f.channel(topic, schema_name, &data, "json")?;
     }
     Ok(ids)
 }
@@ -477,7 +357,7 @@ mod tests {
         assert!(report.outcome.is_ok());
         let peak = peek.1;
         let slow = sink.into_kept().unwrap();
-        assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
+        assert!(peak <= Pipe::<Writer<Slow>>::MAX_SLOTS, "queue grew to {peak}");
         let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
         assert!(slow == fast.unwrap().0, "a slow disk changed the file");
     }
