@@ -1,6 +1,11 @@
-//! The phase loop and the per-step bookkeeping shared by every backend.
+//! The run loop: phase by phase, and within a phase step by step, for every method. The
+//! backends are [`Stepper`]s over the phase's right-hand side (Eq. (C.1)); the driver asks
+//! one for each accepted step, checks the state, keeps the budgets, emits the grid samples
+//! the step covers (on the stepper's interpolant) and the step record, and books the
+//! stepper's counts into the run's statistics.
 
-use super::{explicit, implicit, Control, Report, RunError, Sink, StateReport, Stats, StepRecord};
+use super::stepper::{Counts, Span, Step, StepError, Stepper, Verdict};
+use super::{auto, explicit, implicit, Control, Report, RunError, Sink, StateReport, Stats, StepRecord};
 use crate::model::activation::{ActivationDynamics, Drive};
 use crate::problem::{EventTotals, Impossible, Phase, Problem, Sample, Snapshot};
 use crate::scenario::{grid_count, Method};
@@ -29,12 +34,12 @@ pub fn run(problem: &Problem, sink: &mut dyn Sink, control: &Control) -> Report 
     }
 }
 
-/// Bookkeeping shared by the backends: grid, budgets, checks, sinks.
-pub(super) struct Driver<'a> {
-    pub p: &'a Problem,
+/// The run's state between steps: grid, budgets, checks, sinks.
+struct Driver<'a> {
+    p: &'a Problem,
     sink: &'a mut dyn Sink,
     control: &'a Control,
-    pub stats: Stats,
+    stats: Stats,
     /// Next grid index.
     k: u64,
     n_grid: u64,
@@ -44,17 +49,15 @@ pub(super) struct Driver<'a> {
     ev: EventTotals,
     events: u64,
     started: Instant,
-    pub last: Option<Sample>,
+    last: Option<Sample>,
     max_residual: f64,
     max_term: f64,
     /// The latest accepted state, for failure reports.
-    pub last_t: f64,
-    pub last_y: Vec<f64>,
-    pub last_phase: Option<Phase>,
-    /// Set after an `auto` switch until the next step is reported.
-    pub switched: bool,
+    last_t: f64,
+    last_y: Vec<f64>,
+    last_phase: Option<Phase>,
     /// Scratch buffer for interpolated states.
-    pub scratch: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
 impl<'a> Driver<'a> {
@@ -78,7 +81,6 @@ impl<'a> Driver<'a> {
             last_t: 0.0,
             last_y: Vec::new(),
             last_phase: None,
-            switched: false,
             scratch: Vec::new(),
         }
     }
@@ -140,18 +142,73 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
+    /// Integrates `ph` from `t0` to `t1` with the scenario's method; `y` ends as the state
+    /// at `t1`. One match arm per backend.
     fn integrate_phase(&mut self, ph: &Phase, t0: f64, t1: f64, y: &mut [f64], fin: bool) -> Result<(), RunError> {
-        match self.p.scenario.solver.method {
-            Method::Dopri5 => explicit::dopri5(self, ph, t0, t1, y, fin, false).map(|_| ()),
-            Method::Auto => {
-                if let Some(t_switch) = explicit::dopri5(self, ph, t0, t1, y, fin, true)? {
-                    self.stats.switches += 1;
-                    self.switched = true;
-                    implicit::integrate(self, Method::Bdf, ph, t_switch, t1, y, fin)?;
-                }
-                Ok(())
+        let p = self.p;
+        let opts = p.scenario.solver;
+        let rhs = |t: f64, x: &[f64], dy: &mut [f64]| p.rhs(ph, t, x, dy);
+        let span =
+            Span { rhs: &rhs, t0, t1, y0: y.to_vec(), rtol: opts.rtol, atol: opts.atol, budget: self.steps_left() };
+        let run = |s: &mut dyn Stepper| self.drive(s, ph, t0, t1, y, fin);
+        let built = match opts.method {
+            Method::Dopri5 => explicit::with_stepper(&span, run),
+            Method::Auto => auto::with_stepper(&span, run),
+            m @ (Method::Bdf | Method::Esdirk34 | Method::TrBdf2 | Method::Tsit45) => {
+                implicit::with_stepper(&span, m, run)
             }
-            m => implicit::integrate(self, m, ph, t0, t1, y, fin),
+        };
+        built.unwrap_or_else(|e| Err(self.step_error(e)))
+    }
+
+    /// Steps `s` from `t0` to `t1`, each accepted step through [`Driver::accepted`], then
+    /// books its final counts (after a failure too).
+    fn drive(
+        &mut self,
+        s: &mut dyn Stepper,
+        ph: &Phase,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        fin: bool,
+    ) -> Result<(), RunError> {
+        let base = self.stats;
+        let mut result = Ok(());
+        if t0 < t1 {
+            result = loop {
+                let next = s.step(self.steps_left());
+                self.book(base, s.stats());
+                let step = match next {
+                    Ok(step) => step,
+                    Err(e) => break Err(self.step_error(e)),
+                };
+                y.copy_from_slice(s.state());
+                if let Err(e) = self.accepted(ph, &step, y, fin, s) {
+                    break Err(e);
+                }
+                if step.verdict == Verdict::Reached {
+                    break Ok(());
+                }
+            };
+        }
+        let counts = s.settle();
+        self.book(base, counts);
+        result
+    }
+
+    /// The run's counts: those before the current stepper plus its own.
+    fn book(&mut self, base: Stats, c: Counts) {
+        self.stats.rejected = base.rejected + c.rejected;
+        self.stats.rhs_evals = base.rhs_evals + c.rhs_evals;
+        self.stats.switches = base.switches + c.switches;
+    }
+
+    /// A stepper's failure, with the last accepted state.
+    fn step_error(&self, e: StepError) -> RunError {
+        let state = self.last_state();
+        match e {
+            StepError::StepSizeTooSmall { method, t } => RunError::StepSizeUnderflow { t, method, state },
+            StepError::Failed { method, t, message } => RunError::Solver { method, t, message, state },
         }
     }
 
@@ -187,22 +244,11 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
-    /// Called by a backend after each accepted step from `t_prev` to `t`, with the new
-    /// state `y` and an interpolant of the step. Checks the state and the budgets, emits
-    /// the grid points the step covers and the step record.
-    // Every argument is a distinct piece of the step the backends hand over; bundling
-    // them into a struct would only move the list to each call site.
-    #[allow(clippy::too_many_arguments)]
-    pub fn accepted(
-        &mut self,
-        ph: &Phase,
-        method: Method,
-        t_prev: f64,
-        t: f64,
-        y: &[f64],
-        fin: bool,
-        interp: &mut dyn FnMut(f64, &mut [f64]),
-    ) -> Result<(), RunError> {
+    /// After each accepted step of `s` from `t_prev` to `t`, with the new state `y`:
+    /// checks the state and the budgets, emits the grid points the step covers (on the
+    /// stepper's interpolant) and the step record.
+    fn accepted(&mut self, ph: &Phase, step: &Step, y: &[f64], fin: bool, s: &mut dyn Stepper) -> Result<(), RunError> {
+        let (t_prev, t) = (step.t_prev, step.t);
         self.stats.steps += 1;
         if let Err(e) = self.accept_state(ph, t, y) {
             // A step can overshoot far past l_AE = 0 or l_M = 0 (a force clamp moves the
@@ -210,7 +256,7 @@ impl<'a> Driver<'a> {
             // crossing on the step's interpolant, keep the samples before it, and report
             // the time and state where the quantity actually left its range.
             return match e {
-                e @ RunError::ImpossibleState { .. } => Err(self.impossible_in_step(ph, t_prev, t, y.len(), interp, e)),
+                e @ RunError::ImpossibleState { .. } => Err(self.impossible_in_step(ph, t_prev, t, y.len(), s, e)),
                 e => Err(e),
             };
         }
@@ -220,9 +266,9 @@ impl<'a> Driver<'a> {
         while self.k < self.n_grid && self.grid_time(self.k) <= end {
             let tk = self.grid_time(self.k);
             let ti = tk.clamp(t_prev, t);
-            interp(ti, &mut buf);
-            let s = self.p.sample(ph, ti, &buf, &self.ev);
-            if let Err(e) = self.emit(s, tk) {
+            s.interpolate(ti, &mut buf);
+            let sample = self.p.sample(ph, ti, &buf, &self.ev);
+            if let Err(e) = self.emit(sample, tk) {
                 self.scratch = buf;
                 return Err(e);
             }
@@ -231,10 +277,10 @@ impl<'a> Driver<'a> {
         let rec = StepRecord {
             t,
             h: t - t_prev,
-            method,
+            method: step.method,
             rhs_evals: self.stats.rhs_evals,
             rejected: self.stats.rejected,
-            switched: std::mem::take(&mut self.switched),
+            switched: step.switched,
         };
         self.sink.step(&rec)?;
         self.check_budgets(ph, t, y)
@@ -249,12 +295,12 @@ impl<'a> Driver<'a> {
         t_prev: f64,
         t: f64,
         n: usize,
-        interp: &mut dyn FnMut(f64, &mut [f64]),
+        stepper: &mut dyn Stepper,
         at_step_end: RunError,
     ) -> RunError {
         let mut buf = vec![0.0; n];
         let mut possible = |tau: f64, buf: &mut Vec<f64>, p: &Problem| {
-            interp(tau, buf);
+            stepper.interpolate(tau, buf);
             p.impossible(&p.snapshot(ph, tau, buf)).is_none()
         };
         let (mut lo, mut hi) = (t_prev, t);
@@ -271,16 +317,16 @@ impl<'a> Driver<'a> {
         }
         while self.k < self.n_grid && self.grid_time(self.k) <= lo {
             let tk = self.grid_time(self.k);
-            interp(tk.max(t_prev), &mut buf);
+            stepper.interpolate(tk.max(t_prev), &mut buf);
             let s = self.p.sample(ph, tk.max(t_prev), &buf, &self.ev);
             if let Err(e) = self.emit(s, tk) {
                 return e;
             }
         }
-        interp(lo, &mut buf);
+        stepper.interpolate(lo, &mut buf);
         self.last_t = lo;
         self.last_y.clone_from(&buf);
-        interp(hi, &mut buf);
+        stepper.interpolate(hi, &mut buf);
         let s = self.p.snapshot(ph, hi, &buf);
         // The interpolant at the step end is the accepted state, impossible by
         // construction; should it disagree, the step end's own failure is reported.
@@ -313,7 +359,7 @@ impl<'a> Driver<'a> {
     }
 
     /// Step, wall-clock and cancel checks.
-    pub fn check_budgets(&mut self, ph: &Phase, t: f64, y: &[f64]) -> Result<(), RunError> {
+    fn check_budgets(&mut self, ph: &Phase, t: f64, y: &[f64]) -> Result<(), RunError> {
         let opts = &self.p.scenario.solver;
         if self.stats.steps + self.stats.rejected >= opts.max_steps {
             let state = StateReport::from(&self.p.snapshot(ph, t, y));
@@ -334,12 +380,12 @@ impl<'a> Driver<'a> {
     }
 
     /// Steps left in the budget.
-    pub fn steps_left(&self) -> u64 {
+    fn steps_left(&self) -> u64 {
         self.p.scenario.solver.max_steps.saturating_sub(self.stats.steps + self.stats.rejected)
     }
 
     /// The state report of the last accepted state.
-    pub fn last_state(&self) -> StateReport {
+    fn last_state(&self) -> StateReport {
         match &self.last_phase {
             Some(ph) if !self.last_y.is_empty() => StateReport::from(&self.p.snapshot(ph, self.last_t, &self.last_y)),
             _ => {

@@ -11,10 +11,16 @@
 //! * A run never hangs and never loses what it produced: step and wall-clock budgets, a
 //!   cancel flag, and checks of every accepted state end it with a [`RunError`] naming the
 //!   time and the state, after every sample up to that point has been written.
+//!
+//! The driver (`driver.rs`) owns the loop for every method; the backends (`explicit.rs`,
+//! `implicit.rs`, and `auto.rs` around the two) are steppers behind the trait in
+//! `stepper.rs` and import nothing from the driver (`docs/architecture-integrators.md`).
 
+mod auto;
 mod driver;
 mod explicit;
 mod implicit;
+mod stepper;
 
 pub use driver::run;
 
