@@ -21,6 +21,8 @@ mod driver;
 mod explicit;
 mod implicit;
 mod stepper;
+#[cfg(test)]
+mod stepper_tests;
 
 pub use driver::run;
 
