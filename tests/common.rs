@@ -57,7 +57,7 @@ pub fn json(o: &Output) -> serde_json::Value {
 pub fn run_samples(v: &serde_json::Value) -> Vec<sedof_core::problem::Sample> {
     use sedof_core::integrate::{self, Control, VecSink};
     let scenario = sedof_core::scenario::Scenario::from_value(v).unwrap_or_else(|e| panic!("{e}\n{v:#}"));
-    let problem = sedof_core::problem::Problem::new(scenario).unwrap();
+    let problem = sedof_core::problem::Problem::new(&scenario).unwrap();
     let mut sink = VecSink::default();
     let report = integrate::run(&problem, &mut sink, &Control::default());
     if let Err(e) = &report.outcome {

@@ -32,7 +32,7 @@ fn tetanus() -> Value {
 }
 
 fn run(v: &Value) -> (Report, f64) {
-    let p = Problem::new(Scenario::from_value(v).unwrap_or_else(|e| panic!("{e}"))).unwrap_or_else(|e| panic!("{e}"));
+    let p = Problem::new(&Scenario::from_value(v).unwrap_or_else(|e| panic!("{e}"))).unwrap_or_else(|e| panic!("{e}"));
     let started = Instant::now();
     let r = integrate::run(&p, &mut NullSink, &Control::default());
     (r, started.elapsed().as_secs_f64())
@@ -189,7 +189,7 @@ fn activation_steps_one_nanosecond_apart() {
         pts.push(json!([t0 + i as f64 * 1e-9, if i % 2 == 0 { 1.0 } else { 0.2 }]));
     }
     v["activation"] = json!({"type": "steps", "points": pts});
-    let p = Problem::new(Scenario::from_value(&v).unwrap()).unwrap();
+    let p = Problem::new(&Scenario::from_value(&v).unwrap()).unwrap();
     assert_eq!(p.stops().len(), 21, "each step is its own stop time");
     let mut sink = VecSink::default();
     let r = integrate::run(&p, &mut sink, &Control::default());
@@ -200,7 +200,7 @@ fn activation_steps_one_nanosecond_apart() {
     // The last step leaves q = 0.2 (19 is odd): the force settles at 0.2 · 30 N = 6 N.
     let f = r.last.unwrap().s.f_m;
     assert!((f - 6.0).abs() < 0.05, "{line}: F_M = {f}");
-    assert_eq!(sink.samples.len() as u64, p.scenario.sample_count());
+    assert_eq!(sink.samples.len() as u64, p.sample_count());
 }
 
 #[test]

@@ -370,7 +370,7 @@ fn check(c: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
         }
     };
     let schema_ok = validator().is_valid(&v);
-    let mut scenario = match Scenario::from_value(&v) {
+    let scenario = match Scenario::from_value(&v) {
         Ok(s) => s,
         Err(ScenarioError::Invalid(issues)) => {
             tally.refused += 1;
@@ -388,11 +388,20 @@ fn check(c: &Case, tally: &mut Tally) -> Result<(), TestCaseError> {
         validator().iter_errors(&v).map(|e| e.to_string()).collect::<Vec<_>>()
     );
     // Cap the run: few samples, few steps, little wall time.
-    let d = scenario.duration;
-    scenario.output.rate = scenario.output.rate.min(2000.0 / d).max(f64::MIN_POSITIVE);
-    scenario.solver.max_steps = scenario.solver.max_steps.min(3000);
-    scenario.solver.max_wall_time = Some(scenario.solver.max_wall_time.unwrap_or(0.5).min(0.5));
-    let problem = match Problem::new(scenario) {
+    // The caps go through the checker like any edit; a capped accepted scenario must stay
+    // accepted.
+    let d = scenario.duration();
+    let (output, solver) = (scenario.output(), scenario.solver());
+    let capped = scenario.edited(|v| {
+        v["output"]["rate"] = json!(output.rate.min(2000.0 / d).max(f64::MIN_POSITIVE));
+        v["solver"]["max_steps"] = json!(solver.max_steps.min(3000));
+        v["solver"]["max_wall_time"] = json!(solver.max_wall_time.unwrap_or(0.5).min(0.5));
+    });
+    let scenario = match capped {
+        Ok(s) => s,
+        Err(e) => return Err(TestCaseError::fail(format!("the checker refuses the capped scenario: {e}"))),
+    };
+    let problem = match Problem::new(&scenario) {
         Ok(p) => p,
         Err(e) => {
             tally.setup_failed += 1;
@@ -462,7 +471,7 @@ fn regressions() {
     for method in ["esdirk34", "auto", "bdf", "tr_bdf2", "dopri5"] {
         let mut v = v.clone();
         v["solver"]["method"] = json!(method);
-        let p = Problem::new(Scenario::from_value(&v).unwrap()).unwrap();
+        let p = Problem::new(&Scenario::from_value(&v).unwrap()).unwrap();
         let r = integrate::run(&p, &mut NullSink, &Control::default());
         let e = r.outcome.as_ref().expect_err("a 5e-324 N·s/m damper cannot be integrated");
         assert!(e.time().is_some() && e.to_string().contains("l_AE = "), "{method}: {e}");

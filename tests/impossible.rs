@@ -26,7 +26,7 @@ fn step_past_slack() -> Value {
 }
 
 fn run(v: &Value) -> (integrate::Report, VecSink) {
-    let p = Problem::new(Scenario::from_value(v).unwrap()).unwrap();
+    let p = Problem::new(&Scenario::from_value(v).unwrap()).unwrap();
     let mut sink = VecSink::default();
     let r = integrate::run(&p, &mut sink, &Control::default());
     (r, sink)

@@ -122,7 +122,7 @@ fn maintenance_heat_equalities_eqs_23_to_25() {
 }
 
 fn run_last(scenario: serde_json::Value) -> (Problem, sedof_core::problem::Sample) {
-    let problem = Problem::new(Scenario::from_value(&scenario).unwrap()).unwrap();
+    let problem = Problem::new(&Scenario::from_value(&scenario).unwrap()).unwrap();
     let mut sink = VecSink::default();
     let report = integrate::run(&problem, &mut sink, &Control::default());
     report.outcome.unwrap();

@@ -138,7 +138,7 @@ fn from_scenario(path: &std::path::Path, sets: &[String]) -> CliResult<Subject> 
     let scenario = Scenario::from_value(&value).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
     // The same operating point as `sedof hill`, so that both report one A_rel, l_M,max.
     let setup = Setup::new(&scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
-    let m = &scenario.muscle;
+    let m = scenario.muscle();
     if setup.predicted.kappa == 0.0 && setup.predicted.r_pde == 0.0 {
         return Err(CliError::invalid(anyhow!(
             "{}: muscle.r_pde = 0 with kappa = 0: A = 0 (Eq. 13) and l_M,max is infinite",
@@ -151,7 +151,7 @@ fn from_scenario(path: &std::path::Path, sets: &[String]) -> CliResult<Subject> 
         f_m0: setup.f_m0,
         c_h0: m.c_h0(),
         c_h0_source: if m.c_h0.is_some() { "scenario muscle.c_h0" } else { default_source(m.closure) },
-        scenario: Some(scenario.name.clone()),
+        scenario: Some(scenario.name().to_string()),
     })
 }
 

@@ -89,7 +89,7 @@ pub fn run(args: &CompareArgs, cancel: Arc<AtomicBool>) -> CliResult {
         value
     };
     let trace = sim::simulate(&value, &Control { cancel: Some(cancel) }).map_err(|e| sim_error(&args.scenario, e))?;
-    for w in &trace.scenario.warnings {
+    for w in trace.scenario.warnings() {
         eprintln!("warning: {w}");
     }
     let c = align::compare(&trace, &data)
@@ -99,11 +99,11 @@ pub fn run(args: &CompareArgs, cancel: Arc<AtomicBool>) -> CliResult {
     let csv = args.output.join("compare.csv");
     let named =
         |p: &Path, e: std::io::Error| CliError::runtime(anyhow!("-o {}: {}: {e}", args.output.display(), p.display()));
-    report::write_svg(&svg, &data, &[(&trace.scenario.name, &c)]).map_err(|e| named(&svg, e))?;
+    report::write_svg(&svg, &data, &[(trace.scenario.name(), &c)]).map_err(|e| named(&svg, e))?;
     report::write_csv(&csv, &data, &c).map_err(|e| named(&csv, e))?;
     if args.json {
         let mut v = comparison_json(&data, &c);
-        v["scenario"] = json!(trace.scenario.name);
+        v["scenario"] = json!(trace.scenario.name());
         v["svg"] = json!(svg.display().to_string());
         v["csv"] = json!(csv.display().to_string());
         say!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
@@ -111,7 +111,7 @@ pub fn run(args: &CompareArgs, cancel: Arc<AtomicBool>) -> CliResult {
         let u = data.kind.error_unit();
         say!(
             "{} vs {} ({} record, {} points): RMS {:.4} {u}, max {:.4} {u}",
-            trace.scenario.name,
+            trace.scenario.name(),
             data.file_name(),
             data.kind,
             c.points.len(),

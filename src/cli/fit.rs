@@ -191,7 +191,7 @@ fn prepare(args: &FitArgs) -> CliResult<(Vec<Case>, Vec<Param>, Vec<PathBuf>)> {
         let s = Scenario::from_value(&v).map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
         align::Alignment::new(&s, c.data.kind)
             .map_err(|e| CliError::invalid(anyhow!("{} with {}: {e}", sp.display(), c.data.file_name())))?;
-        Problem::new(s).map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
+        Problem::new(&s).map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
         if c.lift_off {
             sim::with_lift_off(&v, &Default::default())
                 .map_err(|e| CliError::invalid(anyhow!("{}: --lift-off: {e}", sp.display())))?;

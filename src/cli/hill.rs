@@ -86,8 +86,7 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
             e.to_string().replace("settle.", "--settle-").replace("--settle-max_duration", "--max-duration")
         ))
     })?;
-    let (problem, _) = load::problem(&args.scenario, &args.sets)?;
-    let scenario = problem.scenario;
+    let (scenario, _, _) = load::problem(&args.scenario, &args.sets)?;
     let n_runs = if selection == Selection::Both { 2 * args.points } else { args.points };
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(n_runs as u64);
@@ -137,7 +136,7 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
             p.note.as_deref().unwrap_or("")
         );
     }
-    let doc = to_json(&analysis, &scenario.name);
+    let doc = to_json(&analysis, scenario.name());
     if let Some(dir) = &args.output {
         write_outputs(dir, &analysis, &doc).map_err(CliError::runtime)?;
     }
@@ -205,7 +204,7 @@ pub fn to_json(a: &Analysis, name: &str) -> Value {
     });
     json!({
         "scenario": name,
-        "closure": match s.original.muscle.closure { sedof_core::model::Closure::Equilibrium => "equilibrium", _ => "gearing" },
+        "closure": match s.original.muscle().closure { sedof_core::model::Closure::Equilibrium => "equilibrium", _ => "gearing" },
         "settle": {"window": a.settle.window, "rtol": a.settle.rtol, "max_duration": a.settle.max_duration},
         "operating_point": {"l_ae": s.l_ae0, "l_se": s.l_se0, "f_l": s.f_l, "f_l_slope": s.f_l_slope, "f_m0": f0},
         "notes": s.notes,

@@ -70,10 +70,11 @@ pub fn read_value(path: &Path, sets: &[String]) -> CliResult<(Value, String)> {
     Ok((value, text))
 }
 
-/// Loads, overrides and checks a scenario, then sets up the problem.
-pub fn problem(path: &Path, sets: &[String]) -> CliResult<(Problem, String)> {
+/// Loads, overrides and checks a scenario, then sets up the problem; returns both (the
+/// scenario for names and metadata, the problem for the run) and the file's text.
+pub fn problem(path: &Path, sets: &[String]) -> CliResult<(Scenario, Problem, String)> {
     let (value, text) = read_value(path, sets)?;
     let scenario = Scenario::from_value(&value).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
-    let problem = Problem::new(scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
-    Ok((problem, text))
+    let problem = Problem::new(&scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
+    Ok((scenario, problem, text))
 }

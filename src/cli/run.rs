@@ -201,11 +201,11 @@ fn overrides(args: &RunArgs) -> CliResult<Vec<String>> {
 pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     load::set_quiet(args.quiet);
     let sets = overrides(args)?;
-    let (problem, text) = load::problem(&args.scenario, &sets)?;
-    let mcap_target = mcap_target(args, &problem.scenario.name);
+    let (scenario, problem, text) = load::problem(&args.scenario, &sets)?;
+    let mcap_target = mcap_target(args, scenario.name());
     let csv_target = args.csv.as_deref().map(Target::from);
     check_targets(mcap_target.as_ref(), csv_target.as_ref(), args.json)?;
-    for w in &problem.scenario.warnings {
+    for w in scenario.warnings() {
         load::note(&format!("warning: {w}"));
     }
     let attachment_name =
@@ -218,7 +218,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
             let at = |e: std::io::Error| CliError::runtime(anyhow!("-o {}: {e}", t.arg()));
             let file = t.open().map_err(at)?;
             let scenario_file = ScenarioFile { name: &attachment_name, bytes: text.as_bytes() };
-            Some(McapSink::new(file, &problem, Some(scenario_file), &options).map_err(at)?)
+            Some(McapSink::new(file, &scenario, &problem, Some(scenario_file), &options).map_err(at)?)
         }
         None => None,
     };
@@ -230,7 +230,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         None => None,
     };
     let started = Instant::now();
-    let mut progress = Progress::new(problem.scenario.duration, args.quiet);
+    let mut progress = Progress::new(problem.duration(), args.quiet);
     let report = {
         let mut tee = Tee::new();
         if let Some(m) = mcap.as_mut() {
@@ -251,7 +251,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         if keep {
             let info = RunInfo {
                 report: &report,
-                expected_samples: problem.scenario.sample_count(),
+                expected_samples: problem.sample_count(),
                 version: env!("CARGO_PKG_VERSION"),
                 wall_time_s: args.record_timing.then_some(wall),
             };
@@ -266,18 +266,13 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&summary::summary(&problem, &report, wall)).expect("summary is JSON")
+            serde_json::to_string_pretty(&summary::summary(&scenario, &problem, &report, wall))
+                .expect("summary is JSON")
         );
     }
     match report.outcome {
         Ok(()) => {
-            load::note(&closing_line(
-                mcap_target.as_ref(),
-                csv_target.as_ref(),
-                &problem.scenario.name,
-                report.samples,
-                wall,
-            ));
+            load::note(&closing_line(mcap_target.as_ref(), csv_target.as_ref(), scenario.name(), report.samples, wall));
             Ok(code::OK)
         }
         Err(RunError::Interrupted { t }) => {

@@ -2,11 +2,11 @@
 
 use sedof_core::integrate::Report;
 use sedof_core::problem::Problem;
+use sedof_core::scenario::Scenario;
 use serde_json::{json, Value};
 
 /// The summary object: final state, solver statistics, energy balance, status.
-pub fn summary(problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
-    let s = &problem.scenario;
+pub fn summary(scenario: &Scenario, problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
     let fin = report.last.map(|l| {
         let m = l.s;
         json!({
@@ -26,12 +26,12 @@ pub fn summary(problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
         ),
     };
     json!({
-        "scenario": s.name,
+        "scenario": scenario.name(),
         "status": status,
         "error": error,
         "final": fin,
         "samples": report.samples,
-        "expected_samples": s.sample_count(),
+        "expected_samples": problem.sample_count(),
         "events": report.events,
         "solver": {
             "method": report.method.name(),
@@ -40,15 +40,15 @@ pub fn summary(problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
             "rhs_evals": report.stats.rhs_evals,
             "switches": report.stats.switches,
             "phases": report.stats.phases,
-            "rtol": s.solver.rtol,
-            "atol": s.solver.atol,
+            "rtol": problem.solver().rtol,
+            "atol": problem.solver().atol,
         },
         "energy": {
             "max_abs_residual": report.max_residual,
             "max_term": report.max_energy_term,
             "relative_residual": report.relative_residual(),
         },
-        "warnings": s.warnings,
+        "warnings": scenario.warnings(),
         "wall_time_s": wall_time_s,
     })
 }

@@ -18,7 +18,7 @@ fn problem(text: &str, sets: &[&str]) -> Problem {
     for s in sets {
         set::apply(&mut v, s).unwrap();
     }
-    Problem::new(Scenario::from_value(&v).unwrap()).unwrap()
+    Problem::new(&Scenario::from_value(&v).unwrap()).unwrap()
 }
 
 fn rhs(c: &mut Criterion) {

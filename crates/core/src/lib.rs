@@ -19,7 +19,7 @@
 //!   "activation": {"type": "steps", "points": [[0, 0], [0.01, 1]]},
 //!   "protocol": {"type": "isometric", "length": 0.06}
 //! }"#;
-//! let problem = Problem::new(Scenario::from_json(text).unwrap()).unwrap();
+//! let problem = Problem::new(&Scenario::from_json(text).unwrap()).unwrap();
 //! let mut sink = integrate::VecSink::default();
 //! let report = integrate::run(&problem, &mut sink, &integrate::Control::default());
 //! assert!(report.outcome.is_ok());

@@ -318,13 +318,13 @@ mod tests {
     fn run(mut scenario: Value, method: Method, rtol: f64, atol: f64) -> (Report, Vec<Sample>) {
         scenario["solver"] = json!({"method": method.name(), "rtol": rtol, "atol": atol});
         let s = Scenario::from_value(&scenario).unwrap_or_else(|e| panic!("{e}"));
-        let problem = Problem::new(s).unwrap();
+        let problem = Problem::new(&s).unwrap();
         let mut sink = VecSink::default();
         let report = integrate::run(&problem, &mut sink, &Control::default());
         if let Err(e) = &report.outcome {
             panic!("{} with {method}: {e}", scenario["name"]);
         }
-        assert_eq!(sink.samples.len() as u64, problem.scenario.sample_count());
+        assert_eq!(sink.samples.len() as u64, problem.sample_count());
         (report, sink.samples)
     }
 

@@ -69,10 +69,10 @@ pub enum AlignError {
 impl Alignment {
     /// The alignment a record of `kind` needs with this scenario.
     pub fn new(scenario: &Scenario, kind: Kind) -> Result<Self, AlignError> {
-        let found = scenario.protocol.kind();
-        match (kind, &scenario.protocol) {
+        let found = scenario.protocol().kind();
+        match (kind, scenario.protocol()) {
             (Kind::Isometric, Protocol::Isometric { .. }) => {
-                Ok(Alignment { kind, release: None, onset: onset(&scenario.drive) })
+                Ok(Alignment { kind, release: None, onset: onset(scenario.drive()) })
             }
             (Kind::Concentric | Kind::QuickRelease, Protocol::Inertial { release, .. }) => {
                 Ok(Alignment { kind, release: Some(*release), onset: None })
@@ -143,7 +143,7 @@ pub fn rms_max(errors: &[f64]) -> (f64, f64) {
 /// Compares a finished run with a record.
 pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> {
     let al = Alignment::new(&trace.scenario, data.kind)?;
-    let duration = trace.scenario.duration;
+    let duration = trace.scenario.duration();
     let (baseline, points, curve) = match data.kind {
         Kind::Isometric => {
             let needed = data.points.iter().fold(0.0_f64, |m, p| m.max(p.0));

@@ -64,12 +64,16 @@ impl Sink for TraceSink {
 
 /// Checks and runs a scenario given as JSON.
 pub fn simulate(value: &Value, control: &Control) -> Result<Trace, SimError> {
-    let scenario = Scenario::from_value(value)?;
-    let problem = Problem::new(scenario)?;
+    run(Scenario::from_value(value)?, control)
+}
+
+/// Runs a checked scenario.
+pub fn run(scenario: Scenario, control: &Control) -> Result<Trace, SimError> {
+    let problem = Problem::new(&scenario)?;
     let mut sink = TraceSink::default();
     let report = integrate::run(&problem, &mut sink, control);
     report.outcome?;
-    Ok(Trace { scenario: problem.scenario, points: sink.0 })
+    Ok(Trace { scenario, points: sink.0 })
 }
 
 /// An afterloaded release: the scenario (an `inertial` protocol) with `protocol.release`
@@ -79,20 +83,19 @@ pub fn simulate(value: &Value, control: &Control) -> Result<Trace, SimError> {
 /// differentiates through it). `duration` moves with it, keeping the time after release.
 pub fn with_lift_off(value: &Value, control: &Control) -> Result<Value, SimError> {
     let scenario = Scenario::from_value(value)?;
-    let Protocol::Inertial { length, release, mass, gravity } = scenario.protocol else {
+    let Protocol::Inertial { length, release, mass, gravity } = *scenario.protocol() else {
         return Err(SimError::LiftOff(format!(
             "protocol.type = {:?}: a lift-off release needs protocol.type = \"inertial\"",
-            scenario.protocol.kind()
+            scenario.protocol().kind()
         )));
     };
     let weight = mass * gravity;
-    let mut iso = value.clone();
-    iso["protocol"] = serde_json::json!({"type": "isometric", "length": length});
-    let trace = simulate(&iso, control)?;
+    let iso = scenario.edited(|v| v["protocol"] = serde_json::json!({"type": "isometric", "length": length}))?;
+    let trace = run(iso, control)?;
     let k = trace.points.iter().position(|p| p.f_m >= weight).ok_or_else(|| {
         SimError::LiftOff(format!(
             "the isometric force at protocol.length = {length} m never reaches the weight m·g = {weight:.4} N within duration = {} s (largest {:.4} N), so the load is never lifted",
-            scenario.duration,
+            scenario.duration(),
             trace.points.iter().fold(0.0_f64, |m, p| m.max(p.f_m))
         ))
     })?;
@@ -109,7 +112,7 @@ pub fn with_lift_off(value: &Value, control: &Control) -> Result<Value, SimError
     }
     let mut out = value.clone();
     out["protocol"]["release"] = serde_json::json!(t);
-    out["duration"] = serde_json::json!(t + (scenario.duration - release));
+    out["duration"] = serde_json::json!(t + (scenario.duration() - release));
     Ok(out)
 }
 

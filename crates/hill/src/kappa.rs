@@ -19,10 +19,9 @@
 use crate::sweep::{HillError, Setup, HOLD};
 use sedof_core::integrate::{self, Control, VecSink};
 use sedof_core::laws::{ForceLength, SerialElastic};
-use sedof_core::model::activation::{Drive, Signal};
 use sedof_core::model::Closure;
 use sedof_core::problem::Problem;
-use sedof_core::scenario::{Initial, Protocol};
+use serde_json::json;
 
 /// One instant of the probe.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,23 +51,31 @@ pub struct KappaProbe {
 /// the equilibrium one; `Ok(None)` otherwise.
 pub fn kappa_probe(setup: &Setup) -> Result<Option<KappaProbe>, HillError> {
     let user = &setup.original;
-    if setup.f_l_slope == 0.0 || !matches!(user.muscle.closure, Closure::Equilibrium) {
+    if setup.f_l_slope == 0.0 || !matches!(user.muscle().closure, Closure::Equilibrium) {
         return Ok(None);
     }
-    let mut s = user.clone();
-    s.drive = Drive::Prescribed(Signal::Constant(1.0));
-    s.initial = Initial::default();
     let velocity = -setup.predicted.b() / 10.0;
     let duration = (0.1 * setup.l_ae0 / velocity.abs()).min(2.0);
-    s.protocol = Protocol::Isovelocity { length: user.protocol.initial_length(), start: HOLD, velocity, stop: None };
-    s.duration = HOLD + duration;
-    let problem = Problem::new(s).map_err(HillError::KappaProbeSetup)?;
+    let length = user.protocol().initial_length();
+    let s = user
+        .edited(|v| {
+            if let Some(top) = v.as_object_mut() {
+                for key in ["excitation", "activation_dynamics", "initial"] {
+                    top.remove(key);
+                }
+            }
+            v["activation"] = json!(1.0);
+            v["protocol"] = json!({"type": "isovelocity", "length": length, "start": HOLD, "velocity": velocity});
+            v["duration"] = json!(HOLD + duration);
+        })
+        .map_err(HillError::Scenario)?;
+    let problem = Problem::new(&s).map_err(HillError::KappaProbeSetup)?;
     let mut sink = VecSink::default();
     let report = integrate::run(&problem, &mut sink, &Control::default());
     if let Err(source) = report.outcome {
         return Err(HillError::KappaProbeRun { velocity, source: Box::new(source) });
     }
-    let m = &user.muscle;
+    let m = user.muscle();
     let instants = [0.1, 0.3, 0.5, 0.7, 0.9]
         .iter()
         .filter_map(|frac| {

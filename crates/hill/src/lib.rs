@@ -121,7 +121,7 @@ impl Analysis {
             let of = |m: Mode| points.iter().filter(|p| p.job.mode == m).cloned().collect::<Vec<_>>();
             (fit::fit(&of(Mode::Isotonic), scale), fit::fit(&of(Mode::Isovelocity), scale))
         });
-        let paper_kappa = opts.paper_kappa.or(match scenario.muscle.closure {
+        let paper_kappa = opts.paper_kappa.or(match scenario.muscle().closure {
             sedof_core::model::Closure::Gearing { kappa } => Some(kappa),
             sedof_core::model::Closure::Equilibrium => None,
         });

@@ -86,7 +86,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
         .map_err(mcap_err)?;
     let s = &a.setup;
     let mut meta = BTreeMap::new();
-    meta.insert("scenario".to_string(), s.original.name.clone());
+    meta.insert("scenario".to_string(), s.original.name().to_string());
     meta.insert("closure_kappa".to_string(), s.predicted.kappa.to_string());
     meta.insert("predicted_a".to_string(), s.predicted.a(s.f_m0).to_string());
     meta.insert("predicted_b".to_string(), s.predicted.b().to_string());
@@ -173,7 +173,7 @@ pub fn write_mcap<W: Write + Seek>(out: W, a: &Analysis) -> io::Result<W> {
         seq_p = seq_p.wrapping_add(1);
         w.write_to_known_channel(&header, &message(msg)).map_err(mcap_err)?;
         // Next run starts one output interval after this one ended.
-        offset += end + 1.0 / a.setup.base.output.rate.max(1.0);
+        offset += end + 1.0 / a.setup.base.output().rate.max(1.0);
     }
     w.finish().map_err(mcap_err)?;
     Ok(w.into_inner())

@@ -59,7 +59,8 @@ use sedof_core::integrate::{self, Control, RunError, Sink};
 use sedof_core::laws::{ForceLength, ForceLengthLaw, SerialElastic};
 use sedof_core::model::activation::{Drive, Signal};
 use sedof_core::problem::{Problem, Sample, SetupError};
-use sedof_core::scenario::{Initial, Method, Protocol, Scenario};
+use sedof_core::scenario::{Method, Scenario, ScenarioError};
+use serde_json::json;
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -199,6 +200,9 @@ pub enum HillError {
         /// The protocol's initial length in m.
         length: f64,
     },
+    /// The sweep's scenario edits were refused by the checker.
+    #[error("sweep scenario: {0}")]
+    Scenario(ScenarioError),
     /// The isometric operating point could not be set up.
     #[error("operating point: {0}")]
     OperatingPoint(SetupError),
@@ -283,25 +287,31 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Derives the sweep muscle from a checked scenario.
+    /// Derives the sweep muscle from a checked scenario. Every change goes through the
+    /// scenario checker ([`Scenario::edited`], [`Scenario::with_muscle`]).
     pub fn new(user: &Scenario) -> Result<Self, HillError> {
-        let mut base = user.clone();
         let mut notes = Vec::new();
-        if base.drive != Drive::Prescribed(Signal::Constant(1.0)) {
+        if *user.drive() != Drive::Prescribed(Signal::Constant(1.0)) {
             notes.push("activation replaced by q = 1 (Hill's curve is a tetanic relation)".to_string());
         }
-        base.drive = Drive::Prescribed(Signal::Constant(1.0));
-        base.initial = Initial::default();
-        let length = user.protocol.initial_length();
-        base.protocol = Protocol::Isometric { length };
-        base.duration = HOLD;
-        // Every run clones `base`; the input JSON stays with `original`.
-        base.resolved = serde_json::Value::Null;
-        base.description = None;
-        let problem = Problem::new(base.clone()).map_err(HillError::OperatingPoint)?;
+        let length = user.protocol().initial_length();
+        // The operating point is the initial state of a fully active isometric scenario;
+        // it does not depend on the duration, so the user's (checked) one is kept.
+        let mut base = user
+            .edited(|v| {
+                if let Some(top) = v.as_object_mut() {
+                    for key in ["excitation", "activation_dynamics", "initial", "description"] {
+                        top.remove(key);
+                    }
+                }
+                v["activation"] = json!(1.0);
+                v["protocol"] = json!({"type": "isometric", "length": length});
+            })
+            .map_err(HillError::Scenario)?;
+        let problem = Problem::new(&base).map_err(HillError::OperatingPoint)?;
         let (ph, y) = problem.initial();
         let s = problem.snapshot(&ph, 0.0, y);
-        let law = &user.muscle.force_length;
+        let law = &user.muscle().force_length;
         let f_l = law.value(s.l_ae);
         let f_l_slope = law.slope(s.l_ae);
         if f_l.is_nan() || f_l <= 0.0 {
@@ -314,11 +324,12 @@ impl Setup {
                 "force-length law frozen at f_L(l_AE,0 = {:.6} m) = {f_l:.6} (slope {f_l_slope:.6} 1/m)",
                 s.l_ae
             ));
-            base.muscle.force_length = ForceLengthLaw::Custom(Arc::new(FrozenForceLength { value: f_l }));
+            let frozen = ForceLengthLaw::Custom(Arc::new(FrozenForceLength { value: f_l }));
+            base = base.with_muscle(move |m| m.force_length = frozen.clone()).map_err(HillError::Scenario)?;
         }
-        let f_m0 = user.muscle.f_ae_max * f_l;
+        let f_m0 = user.muscle().f_ae_max * f_l;
         Ok(Setup {
-            predicted: user.muscle.hill(),
+            predicted: user.muscle().hill(),
             original: user.clone(),
             l_ae0: s.l_ae,
             l_se0: s.l_se,
@@ -365,9 +376,9 @@ impl Setup {
     /// (decay rate `k_SE / (2 d_PDE)`, the fastest any mass reaches); under gearing the
     /// velocity relaxes at about `d_PDE / m = k_SE / d_PDE`.
     pub fn load_mass(&self, f: f64) -> f64 {
-        let se = &self.base.muscle.serial;
+        let se = &self.base.muscle().serial;
         let k = se.stiffness(se.length_at(f)).max(1e-9);
-        let d = self.base.muscle.pde.coefficient(f);
+        let d = self.base.muscle().pde.coefficient(f);
         d * d / k
     }
 
@@ -376,39 +387,45 @@ impl Setup {
     /// scenario's output rate.
     pub fn samples_per_settle_sample(&self, settle: &Settle, record: bool) -> u64 {
         if record {
-            (self.base.output.rate / settle.rate()).ceil().max(1.0) as u64
+            (self.base.output().rate / settle.rate()).ceil().max(1.0) as u64
         } else {
             1
         }
     }
 
     /// The scenario of one run, with the settle cap as duration and the output grid of
-    /// [`Setup::samples_per_settle_sample`].
-    pub fn scenario(&self, job: &Job, settle: &Settle, record: bool) -> Scenario {
-        let mut s = self.base.clone();
+    /// [`Setup::samples_per_settle_sample`]; checked like any other.
+    pub fn scenario(&self, job: &Job, settle: &Settle, record: bool) -> Result<Scenario, ScenarioError> {
         let expected_speed = match job.mode {
             Mode::Isotonic | Mode::Inertial => self.predicted.velocity(job.target, self.f_m0).abs(),
             Mode::Isovelocity => job.target.abs(),
         };
         let length = self.l_se0 + self.l_ae0 + 1.2 * expected_speed * settle.max_duration;
-        s.protocol = match job.mode {
-            Mode::Isotonic => Protocol::Isotonic { length, release: HOLD, force: job.target },
-            Mode::Isovelocity => Protocol::Isovelocity { length, start: HOLD, velocity: job.target, stop: None },
+        let protocol = match job.mode {
+            Mode::Isotonic => json!({"type": "isotonic", "length": length, "release": HOLD, "force": job.target}),
+            Mode::Isovelocity => {
+                json!({"type": "isovelocity", "length": length, "start": HOLD, "velocity": job.target})
+            }
             Mode::Inertial => {
                 let mass = self.load_mass(job.target);
-                Protocol::Inertial { length, release: HOLD, mass, gravity: job.target / mass }
+                json!({"type": "inertial", "length": length, "release": HOLD, "mass": mass, "gravity": job.target / mass})
             }
         };
-        // The equilibrium SE length does not depend on the AE length on the frozen law:
-        // start from the operating point's instead of solving for it again in every run.
-        s.initial = Initial { l_se: Some(self.l_se0) };
-        s.name = format!("{}-{}-{}", self.original.name, job.mode.name(), job.target);
-        s.duration = HOLD + settle.max_duration;
-        s.output.rate = settle.rate() * self.samples_per_settle_sample(settle, record) as f64;
-        if s.solver.method == Method::Auto {
-            s.solver.method = Method::Bdf;
-        }
-        s
+        let name = format!("{}-{}-{}", self.original.name(), job.mode.name(), job.target);
+        let rate = settle.rate() * self.samples_per_settle_sample(settle, record) as f64;
+        let auto = self.base.solver().method == Method::Auto;
+        self.base.edited(|v| {
+            v["protocol"] = protocol;
+            // The equilibrium SE length does not depend on the AE length on the frozen law:
+            // start from the operating point's instead of solving for it again in every run.
+            v["initial"] = json!({"l_se": self.l_se0});
+            v["name"] = json!(name);
+            v["duration"] = json!(HOLD + settle.max_duration);
+            v["output"] = json!({"rate": rate});
+            if auto {
+                v["solver"]["method"] = json!(Method::Bdf.name());
+            }
+        })
     }
 }
 
@@ -535,8 +552,10 @@ pub fn run_job_with(
     extra: &mut dyn Sink,
     record: bool,
 ) -> Result<SteadyPoint, HillError> {
-    let scenario = setup.scenario(job, settle, record);
-    let problem = match Problem::new(scenario) {
+    let problem = match setup.scenario(job, settle, record).map_err(|e| e.to_string()).and_then(|s| {
+        // Both kinds of refusal end the same way: a point that records why.
+        Problem::new(&s).map_err(|e| e.to_string())
+    }) {
         Ok(p) => p,
         Err(e) => {
             return Ok(SteadyPoint {

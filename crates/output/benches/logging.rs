@@ -28,20 +28,16 @@ fn scenario_path() -> PathBuf {
 }
 
 /// One run into an MCAP file: (messages, payload bytes, file bytes).
-fn mcap_run(problem: &Problem, text: &str, path: &Path, compression: Compression) -> (u64, u64, u64) {
+fn mcap_run(sc: &Scenario, problem: &Problem, text: &str, path: &Path, compression: Compression) -> (u64, u64, u64) {
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let sf = ScenarioFile { name: "quick-release.json", bytes: text.as_bytes() };
     let mut sink =
-        McapSink::new(file, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
+        McapSink::new(file, sc, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
     let report = integrate::run(problem, &mut sink, &Control::default());
     assert!(report.outcome.is_ok());
     let messages = sink.messages();
-    let info = RunInfo {
-        report: &report,
-        expected_samples: problem.scenario.sample_count(),
-        version: "bench",
-        wall_time_s: None,
-    };
+    let info =
+        RunInfo { report: &report, expected_samples: problem.sample_count(), version: "bench", wall_time_s: None };
     let (w, payload) = sink.finish_counted(&info).unwrap();
     drop(w);
     (messages, payload, std::fs::metadata(path).unwrap().len())
@@ -50,11 +46,18 @@ fn mcap_run(problem: &Problem, text: &str, path: &Path, compression: Compression
 /// The same messages written without simulating: samples, steps and events collected
 /// once, then replayed into the sink. This is what serialising and compressing alone
 /// cost (the denominator of the "output is the limit" ratio).
-fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, compression: Compression) -> u64 {
+fn mcap_replay(
+    sc: &Scenario,
+    problem: &Problem,
+    recorded: &VecSink,
+    text: &str,
+    path: &Path,
+    compression: Compression,
+) -> u64 {
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let sf = ScenarioFile { name: "quick-release.json", bytes: text.as_bytes() };
     let mut sink =
-        McapSink::new(file, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
+        McapSink::new(file, sc, problem, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
     // Interleave as a run does: an event, then each step with the samples it covers.
     let mut samples = recorded.samples.iter().peekable();
     for e in &recorded.events {
@@ -70,12 +73,8 @@ fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, c
         sink.sample(s).unwrap();
     }
     let report = integrate::run(problem, &mut NullSink, &Control::default());
-    let info = RunInfo {
-        report: &report,
-        expected_samples: problem.scenario.sample_count(),
-        version: "bench",
-        wall_time_s: None,
-    };
+    let info =
+        RunInfo { report: &report, expected_samples: problem.sample_count(), version: "bench", wall_time_s: None };
     let messages = sink.messages();
     drop(sink.finish(&info).unwrap());
     messages
@@ -83,11 +82,12 @@ fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, c
 
 fn logging(c: &mut Criterion) {
     let text = std::fs::read_to_string(scenario_path()).unwrap();
-    let problem = Problem::new(Scenario::from_json(&text).unwrap()).unwrap();
+    let scenario = Scenario::from_json(&text).unwrap();
+    let problem = Problem::new(&scenario).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bench.mcap");
 
-    let (messages, payload, _) = mcap_run(&problem, &text, &path, Compression::None);
+    let (messages, payload, _) = mcap_run(&scenario, &problem, &text, &path, Compression::None);
     let mut group = c.benchmark_group("logging");
     group.throughput(Throughput::Elements(messages));
     group.bench_function("no_output", |b| {
@@ -103,15 +103,17 @@ fn logging(c: &mut Criterion) {
         })
     });
     for comp in Compression::ALL {
-        let (_, _, size) = mcap_run(&problem, &text, &path, comp);
+        let (_, _, size) = mcap_run(&scenario, &problem, &text, &path, comp);
         println!("mcap/{comp}: {messages} messages, {payload} bytes of JSON payload, file {size} bytes");
-        group.bench_function(format!("mcap/{comp}"), |b| b.iter(|| black_box(mcap_run(&problem, &text, &path, comp))));
+        group.bench_function(format!("mcap/{comp}"), |b| {
+            b.iter(|| black_box(mcap_run(&scenario, &problem, &text, &path, comp)))
+        });
     }
     let mut recorded = VecSink::default();
     assert!(integrate::run(&problem, &mut recorded, &Control::default()).outcome.is_ok());
     for comp in Compression::ALL {
         group.bench_function(format!("replay_without_simulation/{comp}"), |b| {
-            b.iter(|| black_box(mcap_replay(&problem, &recorded, &text, &path, comp)))
+            b.iter(|| black_box(mcap_replay(&scenario, &problem, &recorded, &text, &path, comp)))
         });
     }
     group.finish();

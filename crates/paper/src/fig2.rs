@@ -273,11 +273,11 @@ pub fn add_time_domain(fig: &mut Figure) -> Result<(), PaperError> {
         // Closed-form curve of the same closure, through the same force range.
         let reference = timedomain::sweep_scenario(&muscle, -1e-3).0;
         let problem = sedof_core::problem::Problem::new(
-            sedof_core::scenario::Scenario::from_value(&reference).map_err(|e| PaperError(e.to_string()))?,
+            &sedof_core::scenario::Scenario::from_value(&reference).map_err(|e| PaperError(e.to_string()))?,
         )
         .map_err(|e| PaperError(e.to_string()))?;
         let hill = problem.hill();
-        let c_h0 = problem.scenario.muscle.c_h0();
+        let c_h0 = problem.muscle().c_h0();
         let closed: Vec<_> = linspace(0.0, F0, GRID).into_iter().map(|f| hill.steady_at_force(f, F0, c_h0)).collect();
         let panel = if key == "equilibrium_r001" { &mut enthalpy_r001 } else { &mut enthalpy };
         panel.push(

@@ -80,16 +80,26 @@ pub fn sweep_scenario(muscle: &Value, v: f64) -> (Value, f64) {
 /// from the closure's closed-form hyperbola, then the scenario runs and its last sample
 /// is read.
 pub fn sweep(muscle: &Value, forces: &[f64]) -> Result<Vec<SweepPoint>, PaperError> {
+    // The closed form needs only the muscle: check it once at a harmless velocity; every
+    // point is an edit of that scenario, checked again.
+    let (value, _) = sweep_scenario(muscle, -1e-3);
+    let base =
+        Scenario::from_value(&value).map_err(|e| PaperError(format!("sweep scenario at v = -0.001 m/s: {e}")))?;
     let probe = |v: f64| -> Result<Problem, PaperError> {
         let (value, _) = sweep_scenario(muscle, v);
-        let sc = Scenario::from_value(&value).map_err(|e| PaperError(format!("sweep scenario at v = {v} m/s: {e}")))?;
-        Problem::new(sc).map_err(|e| PaperError(format!("sweep scenario at v = {v} m/s: {e}")))
+        let sc = base
+            .edited(|s| {
+                for key in ["duration", "protocol", "output"] {
+                    s[key] = value[key].clone();
+                }
+            })
+            .map_err(|e| PaperError(format!("sweep scenario at v = {v} m/s: {e}")))?;
+        Problem::new(&sc).map_err(|e| PaperError(format!("sweep scenario at v = {v} m/s: {e}")))
     };
-    // The closed form needs only the muscle: set it up once at a harmless velocity.
-    let reference = probe(-1e-3)?;
+    let reference = Problem::new(&base).map_err(|e| PaperError(format!("sweep scenario at v = -0.001 m/s: {e}")))?;
     let hill = reference.hill();
-    let f0 = reference.scenario.muscle.f_ae_max;
-    let c_h0 = reference.scenario.muscle.c_h0();
+    let f0 = reference.muscle().f_ae_max;
+    let c_h0 = reference.muscle().c_h0();
     let mut out = Vec::with_capacity(forces.len());
     for &f_target in forces {
         let v = hill.velocity(f_target, f0);
@@ -99,7 +109,7 @@ pub fn sweep(muscle: &Value, forces: &[f64]) -> Result<Vec<SweepPoint>, PaperErr
         let report = integrate::run(&problem, &mut sink, &Control::default());
         report.outcome.map_err(|e| PaperError(format!("sweep run at v = {v} m/s: {e}")))?;
         let last = report.last.ok_or_else(|| PaperError(format!("sweep run at v = {v} m/s produced no state")))?;
-        let t_probe = problem.scenario.duration - 0.1 * ramp;
+        let t_probe = problem.duration() - 0.1 * ramp;
         let earlier = sink
             .samples
             .iter()

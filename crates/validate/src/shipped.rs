@@ -42,7 +42,7 @@ impl Sink for Trajectory {
 }
 
 fn run(s: &Scenario) -> Result<(Report, Trajectory), String> {
-    let p = Problem::new(s.clone()).map_err(|e| e.to_string())?;
+    let p = Problem::new(s).map_err(|e| e.to_string())?;
     let mut t = Trajectory::default();
     let r = integrate::run(&p, &mut t, &Control::default());
     match &r.outcome {
@@ -54,8 +54,13 @@ fn run(s: &Scenario) -> Result<(Report, Trajectory), String> {
 /// Appends the rows for every shipped scenario.
 pub fn checks(out: &mut Vec<Check>, scenarios: &[(String, Result<Scenario, String>)], fault: Option<Fault>) {
     for (name, loaded) in scenarios {
-        let mut scenario = match loaded {
-            Ok(s) => s.clone(),
+        // A fault is a code edit of the muscle, checked like any other edit.
+        let faulty = loaded.clone().and_then(|s| match fault {
+            Some(f) => s.with_muscle(move |m| f.apply(m)).map_err(|e| e.to_string()),
+            None => Ok(s),
+        });
+        let scenario = match faulty {
+            Ok(s) => s,
             Err(_) => {
                 out.push(Check {
                     group: "energy",
@@ -68,10 +73,7 @@ pub fn checks(out: &mut Vec<Check>, scenarios: &[(String, Result<Scenario, Strin
                 continue;
             }
         };
-        if let Some(f) = fault {
-            f.apply(&mut scenario.muscle);
-        }
-        let rtol = scenario.solver.rtol;
+        let rtol = scenario.solver().rtol;
         let base = run(&scenario);
         out.push(Check {
             group: "energy",
@@ -82,18 +84,17 @@ pub fn checks(out: &mut Vec<Check>, scenarios: &[(String, Result<Scenario, Strin
             tolerance: Tolerance::AtMost(ENERGY_MARGIN * rtol),
         });
         let Ok((_, reference)) = base else { continue };
-        let atol = scenario.solver.atol;
+        let atol = scenario.solver().atol;
         let scale = reference.0.iter().flat_map(|x| x.iter()).fold(0.0, |a: f64, b| a.max(b.abs()));
         let unit = rtol * scale + atol;
         let mut worst: f64 = 0.0;
         let mut failed = Vec::new();
         for method in Method::ALL {
-            if method == scenario.solver.method {
+            if method == scenario.solver().method {
                 continue;
             }
-            let mut s = scenario.clone();
-            s.solver.method = method;
-            match run(&s) {
+            let edited = scenario.with("solver.method", method.name()).map_err(|e| e.to_string());
+            match edited.and_then(|s| run(&s)) {
                 Ok((_, t)) if t.0.len() == reference.0.len() => {
                     for (a, b) in t.0.iter().zip(&reference.0) {
                         worst = worst.max((a[0] - b[0]).abs()).max((a[1] - b[1]).abs());
@@ -108,7 +109,7 @@ pub fn checks(out: &mut Vec<Check>, scenarios: &[(String, Result<Scenario, Strin
             name: format!(
                 "{name}: largest Δl_M, Δl_SE over all {} samples vs {}, in units of rtol·max l + atol = {unit:.1e} m{label}",
                 reference.0.len(),
-                scenario.solver.method
+                scenario.solver().method
             ),
             tests: INTEGRATOR_TESTS,
             expected: 0.0,

@@ -97,7 +97,7 @@ pub fn checks(out: &mut Vec<Check>, fault: Option<Fault>, threads: usize) -> Res
         let label = &case.label;
         let mut s = scenario(&case);
         if let Some(f) = fault {
-            f.apply(&mut s.muscle);
+            s = s.with_muscle(move |m| f.apply(m)).map_err(|e| format!("steady-state sweep {label}: {e}"))?;
         }
         let setup = sweep::Setup::new(&s).map_err(|e| format!("steady-state sweep {label}: {e}"))?;
         let mut jobs = setup.inertial_jobs(POINTS);

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 /// Runs `problem` to its duration (or to the first failure), streaming into `sink`.
 pub fn run(problem: &Problem, sink: &mut dyn Sink, control: &Control) -> Report {
-    let method = problem.scenario.solver.method;
+    let method = problem.solver().method;
     let mut d = Driver::new(problem, sink, control);
     let outcome = d.run_all();
     if let Err(e) = &outcome {
@@ -59,16 +59,16 @@ pub(super) struct Driver<'a> {
 
 impl<'a> Driver<'a> {
     fn new(p: &'a Problem, sink: &'a mut dyn Sink, control: &'a Control) -> Self {
-        let s = &p.scenario;
+        let rate = p.output_rate();
         Driver {
             p,
             sink,
             control,
             stats: Stats::default(),
             k: 0,
-            n_grid: grid_count(s.duration, s.output.rate),
-            rate: s.output.rate,
-            grid_tol: 1e-6 / s.output.rate,
+            n_grid: grid_count(p.duration(), rate),
+            rate,
+            grid_tol: 1e-6 / rate,
             ev: EventTotals::default(),
             events: 0,
             started: Instant::now(),
@@ -141,7 +141,7 @@ impl<'a> Driver<'a> {
     }
 
     fn integrate_phase(&mut self, ph: &Phase, t0: f64, t1: f64, y: &mut [f64], fin: bool) -> Result<(), RunError> {
-        match self.p.scenario.solver.method {
+        match self.p.solver().method {
             Method::Dopri5 => explicit::dopri5(self, ph, t0, t1, y, fin, false).map(|_| ()),
             Method::Auto => {
                 if let Some(t_switch) = explicit::dopri5(self, ph, t0, t1, y, fin, true)? {
@@ -314,7 +314,7 @@ impl<'a> Driver<'a> {
 
     /// Step, wall-clock and cancel checks.
     pub fn check_budgets(&mut self, ph: &Phase, t: f64, y: &[f64]) -> Result<(), RunError> {
-        let opts = &self.p.scenario.solver;
+        let opts = &self.p.solver();
         if self.stats.steps + self.stats.rejected >= opts.max_steps {
             let state = StateReport::from(&self.p.snapshot(ph, t, y));
             return Err(RunError::StepBudget { max_steps: opts.max_steps, t, state });
@@ -335,7 +335,7 @@ impl<'a> Driver<'a> {
 
     /// Steps left in the budget.
     pub fn steps_left(&self) -> u64 {
-        self.p.scenario.solver.max_steps.saturating_sub(self.stats.steps + self.stats.rejected)
+        self.p.solver().max_steps.saturating_sub(self.stats.steps + self.stats.rejected)
     }
 
     /// The state report of the last accepted state.

@@ -95,7 +95,7 @@ fn sized<const N: usize>(
     fin: bool,
     switch_on_stiffness: bool,
 ) -> Result<Option<f64>, RunError> {
-    let opts = d.p.scenario.solver;
+    let opts = d.p.solver();
     let mut t = t0;
     let mut h = 0.0;
     let span = t1 - t0;

@@ -26,7 +26,7 @@ pub(super) fn integrate(
     fin: bool,
 ) -> Result<(), RunError> {
     let p = d.p;
-    let opts = p.scenario.solver;
+    let opts = p.solver();
     let n = ph.layout.n;
     let evals = Cell::new(0u64);
     let ph_c = *ph;

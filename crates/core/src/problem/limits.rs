@@ -18,7 +18,6 @@
 use super::{Problem, Snapshot};
 use crate::laws::{ForceLength, ForceLengthLaw};
 use crate::model::Closure;
-use crate::scenario::Protocol;
 
 /// A state outside what the model can represent.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,10 +83,7 @@ impl Problem {
     }
 
     fn se_cause(&self, s: &Snapshot) -> String {
-        let step = match &self.scenario.protocol {
-            Protocol::LengthSteps { steps, .. } => steps.iter().find(|st| st.0 == s.t).map(|st| st.1),
-            _ => None,
-        };
+        let step = self.length_step_at(s.t);
         let unloaded = self.muscle.f_ae_max / self.muscle.pde.coefficient(0.0);
         if let Closure::Gearing { kappa } = self.muscle.closure {
             return format!(

@@ -230,7 +230,7 @@ mod tests {
                        "serial": {{"law": "linear", "slack_length": 0.01, "stiffness": 30000}}{closure}}},
             "activation": 1.0, "protocol": {protocol}}}"#
         );
-        let p = Problem::new(Scenario::from_json(&text).unwrap()).unwrap();
+        let p = Problem::new(&Scenario::from_json(&text).unwrap()).unwrap();
         let mut sink = VecSink::default();
         let r = integrate::run(&p, &mut sink, &Control::default());
         assert!(r.outcome.is_ok());

@@ -1,8 +1,9 @@
 //! Stage two of loading: a JSON value becomes a checked [`Scenario`], or the full list of
 //! problems. The field names, units and rules here are the ones `schema.rs` documents.
 
-use super::read::{join, number, pairs, show, Issues, Obj, Rule};
-use super::{Initial, Method, OutputOptions, Protocol, Scenario, SolverOptions};
+use super::options::{grid_count, Initial, Method, OutputOptions, SolverOptions};
+use super::protocol::Protocol;
+use super::read::{join, number, pairs, show, Issue, Issues, Obj, Rule};
 use crate::analytic::HillParams;
 use crate::laws::{
     Bell, BellLimb, ForceLength, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper,
@@ -15,7 +16,24 @@ use serde_json::Value;
 /// Most samples one run may write (a guard against `rate` typos filling a disk).
 pub const MAX_SAMPLES: u64 = 200_000_000;
 
-pub(super) fn scenario(v: &Value) -> Result<Scenario, Vec<super::Issue>> {
+/// Every checked field of a scenario, for [`super::Scenario`] to take over (the checker
+/// names no type that uses it, so the two files do not depend on each other).
+#[derive(Debug)]
+pub(super) struct Checked {
+    pub name: String,
+    pub description: Option<String>,
+    pub duration: f64,
+    pub muscle: Muscle,
+    pub drive: Drive,
+    pub protocol: Protocol,
+    pub initial: Initial,
+    pub solver: SolverOptions,
+    pub output: OutputOptions,
+    pub warnings: Vec<String>,
+}
+
+/// Checks every field of `v`; all problems at once.
+pub(super) fn scenario(v: &Value) -> Result<Checked, Vec<Issue>> {
     let mut is = Issues::default();
     let Some(mut top) = Obj::new(v, "", &mut is) else {
         return Err(is.0);
@@ -58,7 +76,7 @@ pub(super) fn scenario(v: &Value) -> Result<Scenario, Vec<super::Issue>> {
         // Checked on the product first: `grid_count` casts it to an integer, and a product
         // beyond u64 (duration 1e300) must be an issue, not an overflow.
         let x = d * o.rate;
-        if x >= MAX_SAMPLES as f64 || super::grid_count(d, o.rate) > MAX_SAMPLES {
+        if x >= MAX_SAMPLES as f64 || grid_count(d, o.rate) > MAX_SAMPLES {
             is.push(
                 "output.rate",
                 o.rate,
@@ -84,7 +102,7 @@ pub(super) fn scenario(v: &Value) -> Result<Scenario, Vec<super::Issue>> {
     if !is.0.is_empty() {
         return Err(is.0);
     }
-    Ok(Scenario {
+    Ok(Checked {
         name: name.unwrap(),
         description,
         duration: duration.unwrap(),
@@ -95,7 +113,6 @@ pub(super) fn scenario(v: &Value) -> Result<Scenario, Vec<super::Issue>> {
         solver: solver.unwrap(),
         output: output.unwrap(),
         warnings,
-        resolved: v.clone(),
     })
 }
 
@@ -653,6 +670,18 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
     })();
     o.finish(is);
     out
+}
+
+/// The checks between the typed muscle and protocol; run again after a code edit of the
+/// muscle ([`super::Scenario::with_muscle`]).
+pub(super) fn typed_cross_checks(m: &Muscle, p: &Protocol) -> Result<Vec<String>, Vec<Issue>> {
+    let (mut is, mut warnings) = (Issues::default(), Vec::new());
+    cross_checks(m, p, &mut is, &mut warnings);
+    if is.0.is_empty() {
+        Ok(warnings)
+    } else {
+        Err(is.0)
+    }
 }
 
 fn cross_checks(m: &Muscle, p: &Protocol, is: &mut Issues, warnings: &mut Vec<String>) {

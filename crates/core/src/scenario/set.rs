@@ -21,14 +21,26 @@ pub struct SetError {
 
 /// Splits `PATH=VALUE` and applies it to `root`.
 pub fn apply(root: &mut Value, assignment: &str) -> Result<(), SetError> {
+    let (path, raw) = assignment.split_once('=').ok_or_else(|| SetError {
+        assignment: assignment.to_string(),
+        reason: "expected PATH=VALUE (e.g. muscle.r_pde=0.2)".into(),
+    })?;
+    let value: Value = serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
+    walk(root, path.trim(), value, assignment)
+}
+
+/// Sets the field at the dotted `path` to `value` (the rules of [`apply`], without
+/// parsing a text: a number arrives bit for bit).
+pub fn put(root: &mut Value, path: &str, value: Value) -> Result<(), SetError> {
+    let assignment = format!("{path}={value}");
+    walk(root, path, value, &assignment)
+}
+
+fn walk(root: &mut Value, path: &str, value: Value, assignment: &str) -> Result<(), SetError> {
     let err = |reason: String| SetError { assignment: assignment.to_string(), reason };
-    let (path, raw) =
-        assignment.split_once('=').ok_or_else(|| err("expected PATH=VALUE (e.g. muscle.r_pde=0.2)".into()))?;
-    let path = path.trim();
     if path.is_empty() || path.split('.').any(str::is_empty) {
         return Err(err(format!("path {path:?} has an empty part")));
     }
-    let value: Value = serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
     let parts: Vec<&str> = path.split('.').collect();
     let mut node = root;
     for (i, part) in parts.iter().enumerate() {

@@ -7,6 +7,7 @@ use mcap::records::Metadata;
 use sedof_core::integrate::Report;
 use sedof_core::model::Closure;
 use sedof_core::problem::Problem;
+use sedof_core::scenario::Scenario;
 use std::collections::BTreeMap;
 
 /// What the `run` record reports.
@@ -51,22 +52,21 @@ impl Rec {
 }
 
 /// `scenario` and `model`, written when the file is opened.
-pub(crate) fn start_records(problem: &Problem) -> [Metadata; 2] {
-    let sc = &problem.scenario;
+pub(crate) fn start_records(sc: &Scenario, problem: &Problem) -> [Metadata; 2] {
     let mut r = Rec::new();
-    r.s("name", sc.name.clone())
-        .s("description", sc.description.clone().unwrap_or_default())
-        .s("resolved", serde_json::to_string(&sc.resolved).expect("a JSON value serialises"))
-        .n("duration", sc.duration)
-        .n("rate", sc.output.rate)
-        .i("expected_samples", sc.sample_count())
-        .s("protocol", sc.protocol.kind())
+    r.s("name", sc.name().to_string())
+        .s("description", sc.description().unwrap_or_default().to_string())
+        .s("resolved", serde_json::to_string(sc.resolved()).expect("a JSON value serialises"))
+        .n("duration", problem.duration())
+        .n("rate", problem.output_rate())
+        .i("expected_samples", problem.sample_count())
+        .s("protocol", sc.protocol().kind())
         .s("units", r#"{"duration":"s","rate":"1/s"}"#);
     let scenario = r.done("scenario");
 
     // The closed forms at full activation and optimal length, F_M,0 = F_AE,max.
     let hill = problem.hill();
-    let muscle = &sc.muscle;
+    let muscle = problem.muscle();
     let f0 = muscle.f_ae_max;
     let closure = match muscle.closure {
         Closure::Equilibrium => "equilibrium",

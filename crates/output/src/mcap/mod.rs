@@ -57,6 +57,7 @@ use file::FileWriter;
 use pipe::Pipe;
 use sedof_core::integrate::{Sink, StepRecord};
 use sedof_core::problem::{Event, Problem, Sample};
+use sedof_core::scenario::Scenario;
 #[cfg(test)]
 use std::collections::BTreeMap;
 use std::fmt;
@@ -161,11 +162,12 @@ impl McapSink<AtomicFile> {
     /// Starts `path` under a temporary name beside it (see [`AtomicFile`]).
     pub fn create(
         path: &Path,
+        sc: &Scenario,
         problem: &Problem,
         scenario: Option<ScenarioFile<'_>>,
         opts: &McapOptions,
     ) -> io::Result<Self> {
-        Self::new(AtomicFile::create(path)?, problem, scenario, opts)
+        Self::new(AtomicFile::create(path)?, sc, problem, scenario, opts)
     }
 
     /// Writes the `run` metadata and the summary, then renames the file onto its target.
@@ -176,15 +178,23 @@ impl McapSink<AtomicFile> {
 
 impl<W: Write + Send + 'static> McapSink<W> {
     /// Writes the header, schemas, channels, the `scenario` and `model` metadata and the
-    /// scenario attachment.
-    pub fn new(out: W, problem: &Problem, scenario: Option<ScenarioFile<'_>>, opts: &McapOptions) -> io::Result<Self> {
-        Self::with_backlog(out, problem, scenario, opts, pipe::BACKLOG)
+    /// scenario attachment. `sc` is the scenario `problem` was set up from (its name,
+    /// description and resolved JSON go into the `scenario` metadata).
+    pub fn new(
+        out: W,
+        sc: &Scenario,
+        problem: &Problem,
+        scenario: Option<ScenarioFile<'_>>,
+        opts: &McapOptions,
+    ) -> io::Result<Self> {
+        Self::with_backlog(out, sc, problem, scenario, opts, pipe::BACKLOG)
     }
 
     /// [`McapSink::new`] with the pipeline's backlog chosen (see `Pipe::start`); the tests
     /// use it to make the simulation thread or the writer thread build every chunk.
     pub(crate) fn with_backlog(
         out: W,
+        sc: &Scenario,
         problem: &Problem,
         scenario: Option<ScenarioFile<'_>>,
         opts: &McapOptions,
@@ -244,7 +254,7 @@ impl<W: Write + Send + 'static> McapSink<W> {
             let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
             ids[i] = f.add_channel(i, topic, schema_name, &data, "json")?;
         }
-        for m in meta::start_records(problem) {
+        for m in meta::start_records(sc, problem) {
             f.metadata(&m.name, &m.metadata)?;
         }
         if let Some(sf) = scenario {
@@ -315,41 +325,37 @@ mod tests {
     use sedof_core::integrate::{self, Control};
     use std::io::Cursor;
 
-    fn problem() -> Problem {
+    fn problem() -> (Scenario, Problem) {
         let text = include_str!("../../../../bench/scenarios/quick-release-1s.json");
-        let mut sc = sedof_core::scenario::Scenario::from_json(text).unwrap();
-        sc.duration = 0.25;
-        Problem::new(sc).unwrap()
+        let sc = Scenario::from_json(text).unwrap().with("duration", 0.25).unwrap();
+        let p = Problem::new(&sc).unwrap();
+        (sc, p)
     }
 
     /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::start` (`None`: the default).
     fn write<W: Write + Send + 'static>(
+        sc: &Scenario,
         p: &Problem,
         out: W,
         opts: &McapOptions,
         backlog: Option<usize>,
     ) -> (sedof_core::integrate::Report, io::Result<(W, u64)>) {
-        let mut sink = McapSink::with_backlog(out, p, None, opts, backlog.unwrap_or(super::pipe::BACKLOG)).unwrap();
+        let mut sink = McapSink::with_backlog(out, sc, p, None, opts, backlog.unwrap_or(super::pipe::BACKLOG)).unwrap();
         let report = integrate::run(p, &mut sink, &Control::default());
-        let info = RunInfo {
-            report: &report,
-            expected_samples: p.scenario.sample_count(),
-            version: "test",
-            wall_time_s: None,
-        };
+        let info = RunInfo { report: &report, expected_samples: p.sample_count(), version: "test", wall_time_s: None };
         let r = sink.finish_counted(&info);
         (report, r)
     }
 
     #[test]
     fn the_bytes_do_not_depend_on_which_thread_builds_the_chunks() {
-        let p = problem();
+        let (sc, p) = problem();
         for compression in Compression::ALL {
             // Small chunks, so there are many and the queue fills.
             let opts = McapOptions { compression, chunk_size: 32 << 10 };
             let mut files = Vec::new();
             for backlog in [None, Some(1), Some(usize::MAX)] {
-                let (report, r) = write(&p, Cursor::new(Vec::new()), &opts, backlog);
+                let (report, r) = write(&sc, &p, Cursor::new(Vec::new()), &opts, backlog);
                 assert!(report.outcome.is_ok());
                 let (out, payload) = r.unwrap();
                 files.push((out.into_inner(), payload));
@@ -388,21 +394,16 @@ mod tests {
 
     #[test]
     fn a_slow_disk_holds_the_run_back_instead_of_piling_up_chunks() {
-        let p = problem();
+        let (sc, p) = problem();
         let opts = McapOptions { compression: Compression::Lz4, chunk_size: 16 << 10 };
-        let mut sink = McapSink::new(Slow(Vec::new()), &p, None, &opts).unwrap();
+        let mut sink = McapSink::new(Slow(Vec::new()), &sc, &p, None, &opts).unwrap();
         let report = integrate::run(&p, &mut sink, &Control::default());
         assert!(report.outcome.is_ok());
         let peak = sink.pipe.as_ref().unwrap().peak();
-        let info = RunInfo {
-            report: &report,
-            expected_samples: p.scenario.sample_count(),
-            version: "test",
-            wall_time_s: None,
-        };
+        let info = RunInfo { report: &report, expected_samples: p.sample_count(), version: "test", wall_time_s: None };
         let slow = sink.finish(&info).unwrap().0;
         assert!(peak <= Pipe::<Slow>::MAX_SLOTS, "queue grew to {peak}");
-        let (_, fast) = write(&p, Cursor::new(Vec::new()), &opts, None);
+        let (_, fast) = write(&sc, &p, Cursor::new(Vec::new()), &opts, None);
         assert!(slow == fast.unwrap().0.into_inner(), "a slow disk changed the file");
     }
 
@@ -422,13 +423,13 @@ mod tests {
 
     #[test]
     fn a_panicking_writer_ends_the_run_with_an_error_instead_of_hanging() {
-        let p = problem();
+        let (sc, p) = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
             let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10 };
             let (tx, rx) = std::sync::mpsc::channel();
             let p = p.clone();
             std::thread::spawn(move || {
-                let (report, r) = write(&p, Panics(100 << 10), &opts, backlog);
+                let (report, r) = write(&sc, &p, Panics(100 << 10), &opts, backlog);
                 let _ = tx.send((report.outcome.is_err(), r.is_err()));
             });
             let got = rx.recv_timeout(std::time::Duration::from_secs(30)).expect("the run hung");
@@ -457,10 +458,10 @@ mod tests {
 
     #[test]
     fn a_write_error_reaches_the_run_and_nothing_hangs() {
-        let p = problem();
+        let (sc, p) = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
             let opts = McapOptions { compression: Compression::Zstd, chunk_size: 32 << 10 };
-            let (report, r) = write(&p, Full { written: 0, limit: 200 << 10 }, &opts, backlog);
+            let (report, r) = write(&sc, &p, Full { written: 0, limit: 200 << 10 }, &opts, backlog);
             let err = match (report.outcome, r) {
                 (Err(sedof_core::integrate::RunError::Output(e)), _) => e.to_string(),
                 (Ok(()), Err(e)) => e.to_string(),
