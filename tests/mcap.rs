@@ -152,7 +152,7 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
             let t = m["t"].as_f64().unwrap();
             assert_eq!(*log, (t * 1e9).round() as u64, "{topic} at {t}");
             if SAMPLED.contains(&topic.as_str()) {
-                let grid = k as f64 / sc.output.rate;
+                let grid = k as f64 / sc.output().rate;
                 assert!((t - grid).abs() <= 1e-12, "{topic}: sample {k} at t = {t}, grid {grid}");
             }
         }
@@ -437,7 +437,7 @@ fn without_o_the_file_is_named_after_the_scenario_and_bad_input_writes_nothing()
     let dir = tempfile::tempdir().unwrap();
     let scen = scenario("isotonic-clamp.json");
     run_ok(dir.path(), &["run", scen.to_str().unwrap()]);
-    let name = Scenario::from_json(&std::fs::read_to_string(&scen).unwrap()).unwrap().name;
+    let name = Scenario::from_json(&std::fs::read_to_string(&scen).unwrap()).unwrap().name().to_string();
     let files: Vec<String> =
         std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(files, vec![format!("{name}.mcap")]);

@@ -22,6 +22,13 @@
 //!   speed (`l_AE = l_AE,0 + 1.2 · |v| · t_cap`). This is a numerical device that keeps
 //!   `l_AE > 0`; it does not change any force.
 //!
+//! Every one of these changes is an edit of the checked scenario that runs the checker
+//! again ([`Scenario::edited`]); the frozen law, which JSON cannot describe, is a code
+//! edit of the muscle ([`Scenario::with_muscle`]). The operating point is the initial
+//! state of the fully active isometric scenario with the user's own duration (the
+//! initial state does not depend on it), so no scenario outside the rules (a zero
+//! duration) is ever made.
+//!
 //! Each run starts in the isometric equilibrium and at once (see [`HOLD`]) either clamps
 //! the force (`isotonic` protocol, load `F`) or starts a ramp (`isovelocity`,
 //! `dl_M/dt = v`).
@@ -265,8 +272,8 @@ impl ForceLength for FrozenForceLength {
 /// The sweep muscle derived from a scenario (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Setup {
-    /// The scenario with full activation and the frozen force-length law; protocol,
-    /// duration and length are set per run.
+    /// The scenario with full activation and the frozen force-length law (a code edit of
+    /// the muscle); protocol, duration and length are set per run by checked edits.
     pub base: Scenario,
     /// The scenario as given (for the `kappa_eff` probe on the unmodified law).
     pub original: Scenario,

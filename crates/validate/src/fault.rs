@@ -144,7 +144,7 @@ mod tests {
                        "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000},
                        "closure": {"type": "gearing", "kappa": 0.2}},
             "activation": 1.0, "protocol": {"type": "isometric", "length": 0.06}}"#;
-        Scenario::from_json(text).unwrap().muscle
+        Scenario::from_json(text).unwrap().muscle().clone()
     }
 
     #[test]

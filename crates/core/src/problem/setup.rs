@@ -314,3 +314,66 @@ impl Problem {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{self, Control, VecSink};
+    use serde_json::json;
+
+    fn scenario(protocol: serde_json::Value) -> Scenario {
+        Scenario::from_value(&json!({
+            "name": "schedule", "duration": 0.4, "output": {"rate": 1000},
+            "muscle": {"f_ae_max": 30.0, "d_pde_max": 1000.0, "r_pde": 0.2,
+                       "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000.0}},
+            "activation": {"type": "steps", "points": [[0, 0], [0.05, 1]]},
+            "protocol": protocol
+        }))
+        .unwrap()
+    }
+
+    fn events(p: &Problem) -> Vec<(EventKind, f64)> {
+        let mut sink = VecSink::default();
+        assert!(integrate::run(p, &mut sink, &Control::default()).outcome.is_ok());
+        sink.events.iter().map(|e| (e.kind, e.t)).collect()
+    }
+
+    #[test]
+    fn isovelocity_stop_times_and_events_come_from_the_schedule() {
+        let s = scenario(json!({"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": -0.01, "stop": 0.3}));
+        let p = Problem::new(&s).unwrap();
+        assert_eq!(p.stops(), &[0.05, 0.1, 0.3, 0.4]);
+        assert_eq!((p.duration(), p.output_rate(), p.sample_count()), (0.4, 1000.0, 401));
+        assert!(p.has_event_at(0.3) && !p.has_event_at(0.2));
+        assert_eq!(
+            events(&p),
+            [
+                (EventKind::ActivationKink, 0.0),
+                (EventKind::ActivationStep, 0.05),
+                (EventKind::RampStart, 0.1),
+                (EventKind::RampStop, 0.3)
+            ]
+        );
+        assert_eq!(p.mechanics_at(0.3, true), Mechanics::Kinematic { l0: 0.06 + -0.01 * (0.3 - 0.1), v: 0.0 });
+    }
+
+    #[test]
+    fn length_step_stop_times_and_events_come_from_the_schedule() {
+        let s = scenario(json!({"type": "length_steps", "length": 0.06, "steps": [[0.2, -0.0005], [0.3, 0.0005]]}));
+        let p = Problem::new(&s).unwrap();
+        assert_eq!(p.stops(), &[0.05, 0.2, 0.3, 0.4]);
+        assert_eq!((p.length_step_at(0.2), p.length_step_at(0.25)), (Some(-0.0005), None));
+        let ev = events(&p);
+        // The step of the activation points at t = 0 is a kink (no jump: 0 -> 0).
+        assert_eq!(
+            ev,
+            [
+                (EventKind::ActivationKink, 0.0),
+                (EventKind::ActivationStep, 0.05),
+                (EventKind::LengthStep, 0.2),
+                (EventKind::LengthStep, 0.3)
+            ]
+        );
+        assert_eq!(p.mechanics_at(0.3, false), Mechanics::Kinematic { l0: 0.06 + -0.0005, v: 0.0 });
+    }
+}

@@ -196,3 +196,88 @@ impl Scenario {
         grid_count(self.duration, self.output.rate)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{self, Control, VecSink};
+    use crate::model::Closure;
+    use crate::problem::Problem;
+    use serde_json::json;
+
+    fn base() -> Scenario {
+        Scenario::from_value(&json!({
+            "name": "edit", "duration": 0.1, "output": {"rate": 1000},
+            "muscle": {"f_ae_max": 30.0, "d_pde_max": 1000.0, "r_pde": 0.2,
+                       "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000.0}},
+            "activation": 1.0,
+            "protocol": {"type": "length_steps", "length": 0.06, "steps": [[0.05, -0.0005]]}
+        }))
+        .unwrap()
+    }
+
+    fn issues(e: ScenarioError) -> Vec<String> {
+        match e {
+            ScenarioError::Invalid(is) => is.iter().map(|i| i.to_string()).collect(),
+            other => panic!("expected checker issues, got {other}"),
+        }
+    }
+
+    #[test]
+    fn a_refused_edit_names_field_value_and_rule() {
+        let s = base();
+        assert_eq!(issues(s.with("duration", -1.0).unwrap_err()), ["duration = -1.0: must be > 0"]);
+        // The step at 0.05 s now lies after the end: the checker sees the whole scenario.
+        let e = issues(s.with_sets(&["duration=0.02"]).unwrap_err());
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert!(e[0].starts_with("protocol.steps.0.0 = 0.05: must be <= duration (0.02 s)"), "{e:?}");
+        let e = issues(s.edited(|v| v["muscle"]["serial"]["stiffness"] = json!(-3.0)).unwrap_err());
+        assert_eq!(e, ["muscle.serial.stiffness = -3.0: must be > 0"]);
+        // A path the JSON cannot take is refused as `--set` refuses it.
+        let e = s.with_sets(&["duration.x=1"]).unwrap_err();
+        assert!(matches!(e, ScenarioError::Set(_)), "{e:?}");
+        assert!(e.to_string().contains("duration is a number"), "{e}");
+        // The original is untouched.
+        assert_eq!(s.duration(), 0.1);
+    }
+
+    #[test]
+    fn an_accepted_edit_changes_the_run() {
+        let s = base();
+        let longer = s.with_sets(&["duration=0.2", "name=longer"]).unwrap();
+        assert_eq!((longer.name(), longer.duration()), ("longer", 0.2));
+        assert_eq!(longer.resolved()["duration"], json!(0.2));
+        let run = |s: &Scenario| {
+            let mut sink = VecSink::default();
+            let report = integrate::run(&Problem::new(s).unwrap(), &mut sink, &Control::default());
+            assert!(report.outcome.is_ok());
+            sink.samples
+        };
+        let (a, b) = (run(&s), run(&longer));
+        assert_eq!((a.len(), b.len()), (101, 201));
+        // The same run up to 0.1 s (to the tolerance: the steps aim at another end), then more.
+        assert!((a[100].s.f_m - b[100].s.f_m).abs() < 1e-6 * a[100].s.f_m);
+        assert_eq!(b[200].s.t, 0.2);
+        // A number set through `with` arrives bit for bit.
+        let x: f64 = 0.1 + 0.2;
+        assert_eq!(s.with("duration", x).unwrap().duration().to_bits(), x.to_bits());
+    }
+
+    #[test]
+    fn a_code_edit_of_the_muscle_is_checked_and_survives_json_edits() {
+        let s = base();
+        let stiff = s.with_muscle(|m| m.f_ae_max = 20.0).unwrap();
+        assert!(stiff.has_code_edits() && !s.has_code_edits());
+        assert_eq!(stiff.muscle().f_ae_max, 20.0);
+        // The resolved JSON still shows the file's muscle; a later JSON edit keeps the code edit.
+        assert_eq!(stiff.resolved()["muscle"]["f_ae_max"], json!(30.0));
+        let later = stiff.with("duration", 0.3).unwrap();
+        assert_eq!((later.muscle().f_ae_max, later.duration()), (20.0, 0.3));
+        // Length steps are not allowed under gearing: the typed cross checks run again.
+        let e = issues(s.with_muscle(|m| m.closure = Closure::Gearing { kappa: 0.2 }).unwrap_err());
+        assert!(
+            e.iter().any(|i| i.starts_with("protocol.type = \"length_steps\": is not allowed with the gearing")),
+            "{e:?}"
+        );
+    }
+}

@@ -141,7 +141,7 @@ mod tests {
             assert_eq!(s.text, std::fs::read_to_string(root.join(s.file)).unwrap(), "{}", s.file);
             let scenario = crate::scenario::Scenario::from_json(s.text).unwrap_or_else(|e| panic!("{}: {e}", s.file));
             assert!(!s.description().is_empty(), "{} has a description", s.file);
-            assert_eq!(scenario.name, s.name().rsplit('/').next().unwrap(), "{}: name matches the file", s.file);
+            assert_eq!(scenario.name(), s.name().rsplit('/').next().unwrap(), "{}: name matches the file", s.file);
         }
     }
 

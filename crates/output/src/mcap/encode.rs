@@ -152,10 +152,9 @@ mod tests {
 
     fn samples() -> Vec<Sample> {
         let text = include_str!("../../../../bench/scenarios/quick-release-1s.json");
-        let mut sc = sedof_core::scenario::Scenario::from_json(text).unwrap();
-        sc.duration = 0.3;
-        sc.output.rate = 2000.0;
-        let p = sedof_core::problem::Problem::new(sc).unwrap();
+        let sc = sedof_core::scenario::Scenario::from_json(text).unwrap();
+        let sc = sc.with_sets(&["duration=0.3", "output.rate=2000.0"]).unwrap();
+        let p = sedof_core::problem::Problem::new(&sc).unwrap();
         struct Keep(Vec<Sample>);
         impl sedof_core::integrate::Sink for Keep {
             fn sample(&mut self, s: &Sample) -> std::io::Result<()> {

@@ -427,7 +427,7 @@ mod tests {
         for backlog in [None, Some(1), Some(usize::MAX)] {
             let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10 };
             let (tx, rx) = std::sync::mpsc::channel();
-            let p = p.clone();
+            let (sc, p) = (sc.clone(), p.clone());
             std::thread::spawn(move || {
                 let (report, r) = write(&sc, &p, Panics(100 << 10), &opts, backlog);
                 let _ = tx.send((report.outcome.is_err(), r.is_err()));
