@@ -199,11 +199,11 @@ fn overrides(args: &RunArgs) -> CliResult<Vec<String>> {
 pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     load::set_quiet(args.quiet);
     let sets = overrides(args)?;
-    let (problem, text) = load::problem(&args.scenario, &sets)?;
-    let mcap_target = mcap_target(args, &problem.scenario.name);
+    let (scenario, problem, text) = load::problem(&args.scenario, &sets)?;
+    let mcap_target = mcap_target(args, scenario.name());
     let csv_target = args.csv.as_deref().map(Target::from);
     check_targets(mcap_target.as_ref(), csv_target.as_ref(), args.json)?;
-    for w in &problem.scenario.warnings {
+    for w in scenario.warnings() {
         load::note(&format!("warning: {w}"));
     }
     let attachment_name =
@@ -231,7 +231,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         ),
         None => None,
     };
-    let mut progress = Progress::new(problem.scenario.duration, args.quiet);
+    let mut progress = Progress::new(problem.duration(), args.quiet);
     // The sinks observe the run from its header to its report: each output appears
     // under its name in its own `finish` when the run is worth keeping (samples, and no
     // failed write), or leaves nothing behind.
@@ -248,18 +248,13 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&summary::summary(&problem, &report, wall)).expect("summary is JSON")
+            serde_json::to_string_pretty(&summary::summary(&scenario, &problem, &report, wall))
+                .expect("summary is JSON")
         );
     }
     match report.outcome {
         Ok(()) => {
-            load::note(&closing_line(
-                mcap_target.as_ref(),
-                csv_target.as_ref(),
-                &problem.scenario.name,
-                report.samples,
-                wall,
-            ));
+            load::note(&closing_line(mcap_target.as_ref(), csv_target.as_ref(), scenario.name(), report.samples, wall));
             Ok(code::OK)
         }
         Err(RunError::Interrupted { t }) => {

@@ -104,7 +104,7 @@ pub fn write_mcap<W: Write>(out: W, a: &Analysis) -> io::Result<W> {
     let mut w = JsonMcap::new(out, &library, &McapOptions::default())?;
     let s = &a.setup;
     let mut meta = BTreeMap::new();
-    meta.insert("scenario".to_string(), s.original.name.clone());
+    meta.insert("scenario".to_string(), s.original.name().to_string());
     meta.insert("closure_kappa".to_string(), s.predicted.kappa.to_string());
     meta.insert("predicted_a".to_string(), s.predicted.a(s.f_m0).to_string());
     meta.insert("predicted_b".to_string(), s.predicted.b().to_string());
@@ -164,7 +164,7 @@ pub fn write_mcap<W: Write>(out: W, a: &Analysis) -> io::Result<W> {
         });
         w.message(points_ch, ns(offset + end), &message(msg))?;
         // Next run starts one output interval after this one ended.
-        offset += end + 1.0 / a.setup.base.output.rate.max(1.0);
+        offset += end + 1.0 / a.setup.base.output().rate.max(1.0);
     }
     w.finish()
 }

@@ -70,7 +70,7 @@ fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, c
 
 fn logging(c: &mut Criterion) {
     let text = std::fs::read_to_string(scenario_path()).unwrap();
-    let problem = Problem::new(Scenario::from_json(&text).unwrap()).unwrap();
+    let problem = Problem::new(&Scenario::from_json(&text).unwrap()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bench.mcap");
 

@@ -22,7 +22,7 @@ fn run(protocol: &str) -> (Problem, VecSink, integrate::Report) {
                    "serial": {{"law": "linear", "slack_length": 0.01, "stiffness": 30000}}}},
         "activation": 1.0, "protocol": {protocol}}}"#
     );
-    let p = Problem::new(Scenario::from_json(&text).unwrap()).unwrap();
+    let p = Problem::new(&Scenario::from_json(&text).unwrap()).unwrap();
     let mut sink = VecSink::default();
     let report = integrate::run(&p, &mut sink, &Control::default());
     assert!(report.outcome.is_ok());

@@ -16,7 +16,7 @@ use std::time::Instant;
 /// into `sink`: `begin` with the problem's header, the samples, steps and events, then
 /// `finish` with the report, which is returned.
 pub fn run(problem: &Problem, sink: &mut dyn Sink, control: &Control) -> Report {
-    let method = problem.scenario.solver.method;
+    let method = problem.solver().method;
     let mut d = Driver::new(problem, sink, control);
     let outcome = d.sink.begin(problem.header()).map_err(RunError::from).and_then(|()| d.run_all());
     if let Err(e) = &outcome {
@@ -71,16 +71,16 @@ struct Driver<'a> {
 
 impl<'a> Driver<'a> {
     fn new(p: &'a Problem, sink: &'a mut dyn Sink, control: &'a Control) -> Self {
-        let s = &p.scenario;
+        let rate = p.output_rate();
         Driver {
             p,
             sink,
             control,
             stats: Stats::default(),
             k: 0,
-            n_grid: grid_count(s.duration, s.output.rate),
-            rate: s.output.rate,
-            grid_tol: 1e-6 / s.output.rate,
+            n_grid: grid_count(p.duration(), rate),
+            rate,
+            grid_tol: 1e-6 / rate,
             ev: EventTotals::default(),
             events: 0,
             started: Instant::now(),
@@ -157,7 +157,7 @@ impl<'a> Driver<'a> {
     /// at `t1`. One match arm per backend.
     fn integrate_phase(&mut self, ph: &Phase, t0: f64, t1: f64, y: &mut [f64], fin: bool) -> Result<(), RunError> {
         let p = self.p;
-        let opts = p.scenario.solver;
+        let opts = p.solver();
         let rhs = |t: f64, x: &[f64], dy: &mut [f64]| p.rhs(ph, t, x, dy);
         let span =
             Span { rhs: &rhs, t0, t1, y0: y.to_vec(), rtol: opts.rtol, atol: opts.atol, budget: self.steps_left() };
@@ -378,7 +378,7 @@ impl<'a> Driver<'a> {
 
     /// Step, wall-clock, cancel and stop-verdict checks.
     fn check_budgets(&mut self, ph: &Phase, t: f64, y: &[f64]) -> Result<(), RunError> {
-        let opts = &self.p.scenario.solver;
+        let opts = &self.p.solver();
         if self.stats.steps + self.stats.rejected >= opts.max_steps {
             let state = StateReport::from(&self.p.snapshot(ph, t, y));
             return Err(RunError::StepBudget { max_steps: opts.max_steps, t, state });
@@ -402,7 +402,7 @@ impl<'a> Driver<'a> {
 
     /// Steps left in the budget.
     fn steps_left(&self) -> u64 {
-        self.p.scenario.solver.max_steps.saturating_sub(self.stats.steps + self.stats.rejected)
+        self.p.solver().max_steps.saturating_sub(self.stats.steps + self.stats.rejected)
     }
 
     /// The state report of the last accepted state.

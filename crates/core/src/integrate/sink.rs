@@ -191,7 +191,7 @@ mod tests {
 
     fn problem() -> Problem {
         let sc = Scenario::from_json(include_str!("../../../../scenarios/quick-release.json")).unwrap();
-        Problem::new(sc).unwrap()
+        Problem::new(&sc).unwrap()
     }
 
     /// Records the order of calls and stops after `stop_at` samples.

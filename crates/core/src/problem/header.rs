@@ -86,15 +86,15 @@ impl RunHeader {
     /// The header of a run of `scenario`.
     pub fn of(scenario: &Scenario) -> Self {
         RunHeader {
-            name: scenario.name.clone(),
-            description: scenario.description.clone().unwrap_or_default(),
-            resolved: serde_json::to_string(&scenario.resolved).expect("a JSON value serialises"),
-            protocol: scenario.protocol.kind(),
-            duration: scenario.duration,
-            rate: scenario.output.rate,
-            expected_samples: grid_count(scenario.duration, scenario.output.rate),
-            method: scenario.solver.method,
-            closed_forms: ClosedForms::of(&scenario.muscle),
+            name: scenario.name().to_string(),
+            description: scenario.description().unwrap_or_default().to_string(),
+            resolved: serde_json::to_string(scenario.resolved()).expect("a JSON value serialises"),
+            protocol: scenario.protocol().kind(),
+            duration: scenario.duration(),
+            rate: scenario.output().rate,
+            expected_samples: grid_count(scenario.duration(), scenario.output().rate),
+            method: scenario.solver().method,
+            closed_forms: ClosedForms::of(scenario.muscle()),
             version: env!("CARGO_PKG_VERSION"),
         }
     }
@@ -109,15 +109,15 @@ mod tests {
         let text = include_str!("../../../../scenarios/quick-release.json");
         let sc = Scenario::from_json(text).unwrap();
         let h = RunHeader::of(&sc);
-        assert_eq!(h.name, sc.name);
+        assert_eq!(h.name, sc.name());
         assert_eq!(h.expected_samples, sc.sample_count());
-        assert_eq!(h.protocol, sc.protocol.kind());
-        let hill = sc.muscle.hill();
-        let f0 = sc.muscle.f_ae_max;
+        assert_eq!(h.protocol, sc.protocol().kind());
+        let hill = sc.muscle().hill();
+        let f0 = sc.muscle().f_ae_max;
         // Eq. 15: v_max = b · F_M,0 / a.
         assert!((h.closed_forms.v_max - h.closed_forms.hill_b * f0 / h.closed_forms.hill_a).abs() < 1e-12);
         assert_eq!(h.closed_forms.hill_a, hill.a(f0));
         let back: serde_json::Value = serde_json::from_str(&h.resolved).unwrap();
-        assert_eq!(back, sc.resolved);
+        assert_eq!(&back, sc.resolved());
     }
 }

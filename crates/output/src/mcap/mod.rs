@@ -257,9 +257,8 @@ mod tests {
 
     fn problem() -> Problem {
         let text = include_str!("../../../../bench/scenarios/quick-release-1s.json");
-        let mut sc = sedof_core::scenario::Scenario::from_json(text).unwrap();
-        sc.duration = 0.25;
-        Problem::new(sc).unwrap()
+        let sc = sedof_core::scenario::Scenario::from_json(text).unwrap().with("duration", 0.25).unwrap();
+        Problem::new(&sc).unwrap()
     }
 
     /// Runs `p` into a sink on `out`; `backlog` as in `Pipe::start` (`None`: the default).
