@@ -1,4 +1,4 @@
-//! Import-cycle check for the workspace (run by `.ci/run`; see docs/architecture-imports.md).
+//! Import-cycle check for the workspace (run by `.ci/run`; see docs/architecture.md, "No import cycles").
 //!
 //! Reads every crate's module tree (`src/lib.rs`, `src/main.rs`, `src/bin/*.rs` of the root
 //! package and of `crates/*`), following `mod x;` lines to `x.rs`, `x/mod.rs` or a
