@@ -110,13 +110,13 @@ fn first_order_activation_at_intermediate_excitation_and_minimum() {
     let samples = run_samples(&v);
     // From q(0) = 0.6 instead of the steady state at u(0) = 0.2.
     let exact = |t: f64| first_order_exact(&steps, tau_act, tau_deact, q_min, Some(0.6), t);
-    let worst = samples.iter().map(|s| (s.s.q - exact(s.s.t)).abs()).fold(0.0, f64::max);
+    let worst = samples.iter().map(|s| (s.state.q - exact(s.state.t)).abs()).fold(0.0, f64::max);
     eprintln!("first order (mixed rates, q_min, initial): max |q - closed form| = {worst:e}");
     assert!(worst < 1e-7, "{worst:e}");
     // During u = 0 the activation approaches q_min = 0.05, not 0.
-    let q_end_of_rest = samples.iter().find(|s| (s.s.t - 0.2).abs() < 1e-9).unwrap().s.act_state;
+    let q_end_of_rest = samples.iter().find(|s| (s.state.t - 0.2).abs() < 1e-9).unwrap().state.act_state;
     assert!(q_end_of_rest > q_min && q_end_of_rest < q_min + 0.1);
-    assert!((samples[0].s.q - 0.6).abs() < 1e-15);
+    assert!((samples[0].state.q - 0.6).abs() < 1e-15);
 }
 
 const L_OPT: f64 = 0.05;
@@ -165,8 +165,8 @@ fn hatze_steady_state_equals_its_closed_form_at_several_lengths() {
         let worst_gamma = samples
             .iter()
             .map(|s| {
-                let g = if s.s.t < 0.01 { 0.0 } else { u * (1.0 - (-m * (s.s.t - 0.01)).exp()) };
-                (s.s.act_state - g).abs()
+                let g = if s.state.t < 0.01 { 0.0 } else { u * (1.0 - (-m * (s.state.t - 0.01)).exp()) };
+                (s.state.act_state - g).abs()
             })
             .fold(0.0, f64::max);
         assert!(worst_gamma < 1e-8, "l_M = {l_m}: gamma deviates by {worst_gamma:e}");
@@ -185,7 +185,7 @@ fn hatze_steady_state_equals_its_closed_form_at_several_lengths() {
         let l_se = 0.5 * (lo + hi);
         let q = hatze_q(u, l_m - l_se);
         let f = k_se * (l_se - slack);
-        let last = samples.last().unwrap().s;
+        let last = samples.last().unwrap().state;
         eprintln!(
             "l_M = {l_m}: l_AE/l_opt = {:.4}, q = {:.8} (closed form {q:.8}), F_M = {:.6} N (closed form {f:.6} N)",
             last.l_ae / L_OPT,
@@ -230,7 +230,7 @@ fn shipped_hatze_tetanus_reaches_and_leaves_its_plateau() {
         serde_json::from_str(&std::fs::read_to_string(scenario("isometric-tetanus-hatze.json")).unwrap()).unwrap();
     v["output"] = json!({"rate": 1000});
     let samples = run_samples(&v);
-    let at = |t: f64| samples.iter().find(|s| (s.s.t - t).abs() < 1e-9).unwrap().s;
+    let at = |t: f64| samples.iter().find(|s| (s.state.t - t).abs() < 1e-9).unwrap().state;
     let rest = at(0.0);
     assert!((rest.q - 0.005).abs() < 1e-12, "resting activation {}", rest.q);
     // 550 ms of excitation: gamma = 1 - e^(-m · 0.55) = 1 - 2e-3, not yet steady; compare

@@ -111,7 +111,7 @@ fn se_stiffness_from_1e2_to_1e9() {
                     hi = mid;
                 }
             }
-            let f = r.last.unwrap().s.f_m;
+            let f = r.last.unwrap().state.f_m;
             assert!((f - lo).abs() < 1e-5 * 30.0, "{line}: F_M = {f} N, closed form {lo} N");
         }
     }
@@ -167,7 +167,7 @@ fn masses_from_1_mg_to_100_kg() {
         eprintln!("{line} ({wall:.2} s)");
         assert!(wall < 15.0, "{line}: {wall} s");
         if let Ok(()) = r.outcome {
-            let s = r.last.unwrap().s;
+            let s = r.last.unwrap().state;
             // 100 kg weighs 981 N against 30 N of active force: the muscle must lengthen.
             if mass >= 10.0 {
                 assert!(s.v_m > 0.0 && s.l_m > 0.06, "{line}: {s:?}");
@@ -198,7 +198,7 @@ fn activation_steps_one_nanosecond_apart() {
     assert!(r.outcome.is_ok(), "{line}");
     assert_eq!(sink.events.iter().filter(|e| e.kind == EventKind::ActivationStep).count(), 20);
     // The last step leaves q = 0.2 (19 is odd): the force settles at 0.2 · 30 N = 6 N.
-    let f = r.last.unwrap().s.f_m;
+    let f = r.last.unwrap().state.f_m;
     assert!((f - 6.0).abs() < 0.05, "{line}: F_M = {f}");
     assert_eq!(sink.samples.len() as u64, p.sample_count());
 }

@@ -45,9 +45,9 @@ fn a_step_longer_than_the_se_stops_naming_l_se() {
     assert_eq!(state.l_se, value);
     assert!(cause.contains("length step of -0.02 m"), "{cause}");
     // Every sample before the step is kept, and each of them is possible.
-    let last = sink.samples.last().unwrap().s;
+    let last = sink.samples.last().unwrap().state;
     assert!((last.t - 0.299).abs() < 1e-9, "last sample at {}", last.t);
-    assert!(sink.samples.iter().all(|s| s.s.l_se > 0.0 && s.s.f_m >= 0.0));
+    assert!(sink.samples.iter().all(|s| s.state.l_se > 0.0 && s.state.f_m >= 0.0));
     // Just before the step the SE is about 10.8 mm long: shorter than the 20 mm step.
     assert!((last.l_se - (value + 0.02)).abs() < 1e-6, "l_SE before the step {}", last.l_se);
 }
@@ -76,10 +76,10 @@ fn a_step_into_the_slack_completes_with_zero_force() {
     let mut v = step_past_slack();
     v["protocol"]["steps"] = json!([[0.3, -0.005]]);
     let samples = run_samples(&v);
-    let slack: Vec<_> = samples.iter().filter(|s| s.s.t > 0.3 && s.s.l_se < 0.01).collect();
+    let slack: Vec<_> = samples.iter().filter(|s| s.state.t > 0.3 && s.state.l_se < 0.01).collect();
     assert!(!slack.is_empty(), "the SE is slack after the step");
-    assert!(slack.iter().all(|s| s.s.f_m == 0.0 && s.s.v_ae < 0.0), "slack SE: no force, AE shortening");
-    let end = samples.last().unwrap().s;
+    assert!(slack.iter().all(|s| s.state.f_m == 0.0 && s.state.v_ae < 0.0), "slack SE: no force, AE shortening");
+    let end = samples.last().unwrap().state;
     assert!(end.l_se > 0.01 && end.f_m > 20.0, "taut again at the end: {end:?}");
 }
 
@@ -114,8 +114,8 @@ fn gearing_pushing_after_deactivation_stops_naming_f_m() {
     assert!(value < 0.0 && value > -1e-6, "F_M = {value}: located at the crossing");
     assert!((t - 0.225).abs() < 2e-3, "t = {t}");
     assert!(cause.contains("faster than l_M,max"), "{cause}");
-    assert!(sink.samples.iter().all(|s| s.s.f_m >= 0.0));
-    assert!(sink.samples.last().unwrap().s.t <= t);
+    assert!(sink.samples.iter().all(|s| s.state.f_m >= 0.0));
+    assert!(sink.samples.last().unwrap().state.t <= t);
 }
 
 /// The plateau law has no end stop: the first natural tweak of the shipped quick
@@ -138,7 +138,7 @@ fn plateau_collapse_names_the_missing_end_stop() {
 fn a_pushing_serial_damper_stops_naming_f_m() {
     let mut v: Value = serde_json::from_str(&std::fs::read_to_string(scenario("quick-release.json")).unwrap()).unwrap();
     let undamped = run_samples(&v);
-    let slack = undamped.iter().filter(|s| s.s.t > 0.2 && s.s.f_m == 0.0).count();
+    let slack = undamped.iter().filter(|s| s.state.t > 0.2 && s.state.f_m == 0.0).count();
     assert!(slack > 50, "the SE is slack after the release ({slack} samples at F_M = 0)");
     v["muscle"]["serial_damping"] = json!({"d_se_max": 0.1, "r_se": 0.01});
     let (r, sink) = run(&v);
@@ -147,7 +147,7 @@ fn a_pushing_serial_damper_stops_naming_f_m() {
     };
     assert!(value < 0.0 && t > 0.2 && t < 0.21, "F_M = {value} at {t}");
     assert!(cause.contains("serial damper"), "{cause}");
-    assert!(sink.samples.iter().all(|s| s.s.f_m >= 0.0));
+    assert!(sink.samples.iter().all(|s| s.state.f_m >= 0.0));
 }
 
 /// Under gearing l_SE follows kappa · dl_M/dt (Eq. 8): a long slow shortening takes it

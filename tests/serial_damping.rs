@@ -61,9 +61,9 @@ fn vanishing_serial_damping_reproduces_eq_c1_runs() {
             let mut v = base.clone();
             v["muscle"]["serial_damping"] = json!({"d_se_max": d, "r_se": 0.01});
             let damped = run_samples(&v);
-            let e_f = max_diff(&undamped, &damped, |s| s.s.f_m);
-            let e_l = max_diff(&undamped, &damped, |s| s.s.l_se);
-            let e_v = max_diff(&undamped, &damped, |s| s.s.v_m);
+            let e_f = max_diff(&undamped, &damped, |s| s.state.f_m);
+            let e_l = max_diff(&undamped, &damped, |s| s.state.l_se);
+            let e_v = max_diff(&undamped, &damped, |s| s.state.v_m);
             errs.push((d, e_f, e_l, e_v));
         }
         eprintln!("{name}: (d_se_max, max|dF_M| N, max|dl_SE| m, max|dv_M| m/s) = {errs:?}");
@@ -131,11 +131,11 @@ fn damped_se_relaxes_by_its_closed_form() {
     let tol = 10.0 * k * 1e-8 * l_eq;
     let mut worst: f64 = 0.0;
     for s in &samples {
-        let e_sim = s.s.f_m - s.s.f_ae;
-        let e_exact = if s.s.t == 0.0 { e0 } else { bisect(e0, e0 * 1e-12, |e| t_of_e(e, e0) - s.s.t) };
+        let e_sim = s.state.f_m - s.state.f_ae;
+        let e_exact = if s.state.t == 0.0 { e0 } else { bisect(e0, e0 * 1e-12, |e| t_of_e(e, e0) - s.state.t) };
         worst = worst.max((e_sim - e_exact).abs());
         // The elastic force follows from e by the same parametrisation.
-        assert!((s.s.f_se - (f_max + ds_of_e(e_exact))).abs() < tol, "t = {}: F_SE", s.s.t);
+        assert!((s.state.f_se - (f_max + ds_of_e(e_exact))).abs() < tol, "t = {}: F_SE", s.state.t);
     }
     eprintln!("large offset: e0 = {e0:.6} N, max |e_sim - e_exact| = {worst:e} N (tol {tol:e})");
     assert!(worst < tol, "max |F_M - F_M,exact| = {worst:e} N");
@@ -147,12 +147,12 @@ fn damped_se_relaxes_by_its_closed_form() {
     let e0 = e_of_ds(-0.3);
     let lin_rel = a * e0.abs() / d_star;
     let (mut worst, mut excess, mut undamped): (f64, f64, f64) = (0.0, 0.0, 0.0);
-    for s in samples.iter().filter(|s| s.s.t <= 5.0 * tau) {
-        let e_sim = s.s.f_m - s.s.f_ae;
-        let e_lin = e0 * (-s.s.t / tau).exp();
+    for s in samples.iter().filter(|s| s.state.t <= 5.0 * tau) {
+        let e_sim = s.state.f_m - s.state.f_ae;
+        let e_lin = e0 * (-s.state.t / tau).exp();
         worst = worst.max((e_sim - e_lin).abs() / e0.abs());
         excess = excess.max((e_sim - e_lin).abs() - (1.1 * lin_rel * e_lin.abs() + tol));
-        let e_wrong = e0 * (-s.s.t * k / d_star).exp();
+        let e_wrong = e0 * (-s.state.t * k / d_star).exp();
         undamped = undamped.max((e_sim - e_wrong).abs() / e0.abs());
     }
     eprintln!(
@@ -187,7 +187,7 @@ fn fast_lengthening_with_a_large_serial_damper_keeps_the_physical_root() {
     let samples = run_samples(&v_json);
     let mut saw_negative_p1 = false;
     for s in &samples {
-        let m = s.s;
+        let m = s.state;
         let d_pde = d_max * ((1.0 - r_pde) * m.f_m / f_max + r_pde); // Eq. (4) at F_M
         let d_se = d_se_max * ((1.0 - r_se) * m.f_ae / f_max + r_se);
         let scale = 1e-9 * m.f_m.abs().max(1.0);
@@ -207,7 +207,7 @@ fn fast_lengthening_with_a_large_serial_damper_keeps_the_physical_root() {
     }
     assert!(saw_negative_p1, "the run never reached the p1 < 0 regime it is meant to guard");
     // No steady state beyond B: the force keeps rising through the ramp.
-    let f = |t: f64| samples.iter().find(|s| (s.s.t - t).abs() < 1e-9).unwrap().s.f_m;
+    let f = |t: f64| samples.iter().find(|s| (s.state.t - t).abs() < 1e-9).unwrap().state.f_m;
     assert!(f(0.25) > f(0.2) && f(0.3) > f(0.25));
 }
 
@@ -235,10 +235,10 @@ fn force_clamp_recoil_through_the_damper() {
     let l_c = slack + force / k;
     let tau = c / k;
     let mut worst: f64 = 0.0;
-    for s in damped.iter().filter(|s| s.s.t >= t_r) {
-        let l_exact = l_c + (l_r - l_c) * (-(s.s.t - t_r) / tau).exp();
-        worst = worst.max((s.s.l_se - l_exact).abs());
-        assert_eq!(s.s.f_m, force);
+    for s in damped.iter().filter(|s| s.state.t >= t_r) {
+        let l_exact = l_c + (l_r - l_c) * (-(s.state.t - t_r) / tau).exp();
+        worst = worst.max((s.state.l_se - l_exact).abs());
+        assert_eq!(s.state.f_m, force);
     }
     assert!(worst < 1e-9, "max |l_SE - closed form| = {worst:e} m");
     let half_k_dl2 = 0.5 * k * (l_r - l_c).powi(2);
@@ -249,7 +249,7 @@ fn force_clamp_recoil_through_the_damper() {
     assert!((q_sde / half_k_dl2 - 1.0).abs() < 1e-6);
     assert!((q_jump / half_k_dl2 - 1.0).abs() < 1e-9);
     // The AE does not see the damper: same shortening in both runs.
-    let dv = max_diff(&undamped, &damped, |s| s.s.l_ae);
+    let dv = max_diff(&undamped, &damped, |s| s.state.l_ae);
     assert!(dv < 1e-10, "l_AE differs by {dv:e} m");
 }
 

@@ -54,7 +54,7 @@ impl Sink for Progress {
         self.seen += 1;
         // The clock is read every 64 samples: cheap next to writing them.
         if self.enabled && self.seen % 64 == 1 {
-            self.update(s.s.t);
+            self.update(s.state.t);
         }
         Ok(Flow::Continue)
     }

@@ -8,7 +8,7 @@ use serde_json::{json, Value};
 /// The summary object: final state, solver statistics, energy balance, status.
 pub fn summary(scenario: &Scenario, problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
     let fin = report.last.map(|l| {
-        let m = l.s;
+        let m = l.state;
         json!({
             "t": m.t, "q": m.q, "l_m": m.l_m, "l_se": m.l_se, "l_ae": m.l_ae,
             "v_m": m.v_m, "v_se": m.v_se, "v_ae": m.v_ae,

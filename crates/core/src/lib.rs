@@ -25,7 +25,7 @@
 //! assert!(report.outcome.is_ok());
 //! assert_eq!(sink.samples.len(), 2001);
 //! // Isometric tetanus: the force rises towards F_AE = 30 N.
-//! assert!(sink.samples.last().unwrap().s.f_m > 29.0);
+//! assert!(sink.samples.last().unwrap().state.f_m > 29.0);
 //! ```
 
 #![warn(missing_docs)]

@@ -431,7 +431,7 @@ mod tests {
     }
 
     fn l_se_error(case: &Case, samples: &[Sample], rtol: f64, atol: f64) -> (f64, f64) {
-        error_norm(samples, |s| (s.s.l_se, case.exact.at(s.s.t).l_se), rtol, atol)
+        error_norm(samples, |s| (s.state.l_se, case.exact.at(s.state.t).l_se), rtol, atol)
     }
 
     /// The closed form against itself: `t(F)` and its inverse agree, and the exact
@@ -476,7 +476,7 @@ mod tests {
                 // scaled by the largest |W| of the run (W crosses zero in some cases).
                 for what in ["W_M", "W_AE"] {
                     let pick = |s: &Sample| {
-                        let e = case.exact.at(s.s.t);
+                        let e = case.exact.at(s.state.t);
                         if what == "W_M" {
                             (s.w_m, e.w_m)
                         } else {
@@ -499,13 +499,13 @@ mod tests {
                 // The outer length follows the protocol exactly, steps included (also the
                 // step at the last grid point).
                 for s in &samples {
-                    let l_m = case.exact.at(s.s.t).l_m;
+                    let l_m = case.exact.at(s.state.t).l_m;
                     assert!(
-                        (s.s.l_m - l_m).abs() < 1e-15,
+                        (s.state.l_m - l_m).abs() < 1e-15,
                         "{} with {method}: l_M({}) = {} vs {l_m}",
                         case.name,
-                        s.s.t,
-                        s.s.l_m
+                        s.state.t,
+                        s.state.l_m
                     );
                 }
             }
@@ -554,7 +554,7 @@ mod tests {
         let mut steps = std::collections::HashMap::new();
         for method in Method::ALL {
             let (report, samples) = run(scenario.clone(), method, rtol, atol);
-            let (norm, abs) = error_norm(&samples, |s| (s.s.l_se, exact.at(s.s.t).l_se), rtol, atol);
+            let (norm, abs) = error_norm(&samples, |s| (s.state.l_se, exact.at(s.state.t).l_se), rtol, atol);
             assert!(norm < NORM_BOUND, "stiff case with {method}: scaled error {norm} (abs {abs:e} m)");
             steps.insert(method.name(), (report.stats.steps, report.stats.switches));
         }
@@ -590,7 +590,7 @@ mod tests {
                 // The force error allowed by the l_SE error bound.
                 let l_se = m.slack + f_star / m.stiffness;
                 let tol = NORM_BOUND * (atol + rtol * l_se) * m.stiffness;
-                let f = last.s.f_m;
+                let f = last.state.f_m;
                 assert!((f - f_star).abs() < tol, "{method}, v = {v}: F = {f} vs F* = {f_star} (tol {tol:e})");
                 let v_of_f = (f - g) / m.d_pde(f);
                 // dv/dF = (1 - c1 · v) / d_PDE(F) along the hyperbola.
@@ -625,8 +625,8 @@ mod tests {
                 let (_, samples) = run(scenario, method, rtol, atol);
                 let pts: Vec<(f64, f64)> = samples
                     .iter()
-                    .filter(|s| s.s.t >= 0.01)
-                    .map(|s| (s.s.t - 0.01, (s.s.f_m - g).abs().ln()))
+                    .filter(|s| s.state.t >= 0.01)
+                    .map(|s| (s.state.t - 0.01, (s.state.f_m - g).abs().ln()))
                     .collect();
                 let n = pts.len() as f64;
                 let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
@@ -655,16 +655,16 @@ mod tests {
                     "output": {"rate": 1000},
                 });
                 let (_, samples) = run(clamp, method, rtol, atol);
-                let after: Vec<&Sample> = samples.iter().filter(|s| s.s.t >= 0.01).collect();
-                let v = after[after.len() / 2].s.v_m;
+                let after: Vec<&Sample> = samples.iter().filter(|s| s.state.t >= 0.01).collect();
+                let v = after[after.len() / 2].state.v_m;
                 let exact_v = m.steady_velocity(force, g);
                 for s in &after {
                     assert!(
-                        (s.s.v_m - exact_v).abs() < 1e-12,
+                        (s.state.v_m - exact_v).abs() < 1e-12,
                         "{method}, F = {force}: clamp velocity {} vs {exact_v}",
-                        s.s.v_m
+                        s.state.v_m
                     );
-                    assert!((s.s.l_se - (m.slack + force / m.stiffness)).abs() < 1e-15, "l_SE = F_SE^-1(F)");
+                    assert!((s.state.l_se - (m.slack + force / m.stiffness)).abs() < 1e-15, "l_SE = F_SE^-1(F)");
                 }
                 let duration = 0.01 + m.settling_time(g, g, v, 1e-12);
                 let ramp = json!({
@@ -673,7 +673,7 @@ mod tests {
                     "output": {"rate": 100.0 / duration},
                 });
                 let (_, samples) = run(ramp, method, rtol, atol);
-                let f = samples.last().unwrap().s.f_m;
+                let f = samples.last().unwrap().state.f_m;
                 let tol = NORM_BOUND * (atol + rtol * (m.slack + force / m.stiffness)) * m.stiffness;
                 assert!(
                     (f - force).abs() < tol,
@@ -705,26 +705,26 @@ mod tests {
                     "protocol": {"type": "isotonic", "length": 0.06, "release": 0.01, "force": force},
                     "output": {"rate": 1000},
                 });
-                run(s, method, rtol, atol).1.into_iter().filter(|s| s.s.t >= 0.01).collect::<Vec<_>>()
+                run(s, method, rtol, atol).1.into_iter().filter(|s| s.state.t >= 0.01).collect::<Vec<_>>()
             };
             let after = clamp(6.0);
             let exact_v = gearing_velocity(&m, kappa, 30.0, 6.0);
             for s in &after {
                 assert!(
-                    (s.s.v_m - exact_v).abs() < 1e-15 && (s.s.v_se - kappa * exact_v).abs() < 1e-15,
+                    (s.state.v_m - exact_v).abs() < 1e-15 && (s.state.v_se - kappa * exact_v).abs() < 1e-15,
                     "{method}: Eq. 11"
                 );
-                assert!((s.s.f_ae - (30.0 + m.d_pde(30.0) * kappa * exact_v)).abs() < 1e-12, "{method}: Eq. 6");
+                assert!((s.state.f_ae - (30.0 + m.d_pde(30.0) * kappa * exact_v)).abs() < 1e-12, "{method}: Eq. 6");
             }
-            let s = after.last().unwrap().s;
+            let s = after.last().unwrap().state;
             assert!((s.v_m + 0.040).abs() <= 0.0005, "{method}: dl_M/dt = {} vs the paper's -0.040 m/s", s.v_m);
             assert!((s.v_se + 0.0036).abs() <= 0.00005, "{method}: dl_SE/dt = {} vs -0.0036 m/s", s.v_se);
             assert!((s.f_ae - 22.0).abs() <= 0.5, "{method}: F_AE = {} vs 22 N", s.f_ae);
             // Over the 20 ms after release l_M moves at exactly that speed.
-            let (first, last) = (after.first().unwrap().s, after.last().unwrap().s);
+            let (first, last) = (after.first().unwrap().state, after.last().unwrap().state);
             let slope = (last.l_m - first.l_m) / (last.t - first.t);
             assert!((slope - exact_v).abs() < 1e-9, "{method}: l_M(t) slope {slope}");
-            let v_max = -clamp(0.0).last().unwrap().s.v_m;
+            let v_max = -clamp(0.0).last().unwrap().state.v_m;
             assert!((v_max - 0.152).abs() <= 0.0005, "{method}: l_M,max = {v_max} vs 0.152 m/s");
 
             let ramp = |v: f64| {
@@ -733,12 +733,12 @@ mod tests {
                     "protocol": {"type": "isovelocity", "length": 0.06, "start": 0.01, "velocity": v},
                     "output": {"rate": 1000},
                 });
-                run(s, method, rtol, atol).1.last().unwrap().s
+                run(s, method, rtol, atol).1.last().unwrap().state
             };
             let back = ramp(exact_v);
             assert!((back.f_m - 6.0).abs() < 1e-12, "{method}: the ramp at the clamp's velocity gives {} N", back.f_m);
             assert!(
-                (back.l_se - (after[0].s.l_se + kappa * exact_v * 0.02)).abs() < 1e-12,
+                (back.l_se - (after[0].state.l_se + kappa * exact_v * 0.02)).abs() < 1e-12,
                 "l_SE follows kappa · dl_M/dt"
             );
             let rounding =

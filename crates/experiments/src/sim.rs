@@ -57,7 +57,7 @@ struct TraceSink(Vec<TracePoint>);
 
 impl Sink for TraceSink {
     fn sample(&mut self, s: &Sample) -> std::io::Result<sedof_core::integrate::Flow> {
-        self.0.push(TracePoint { t: s.s.t, f_m: s.s.f_m, v_m: s.s.v_m });
+        self.0.push(TracePoint { t: s.state.t, f_m: s.state.f_m, v_m: s.state.v_m });
         Ok(sedof_core::integrate::Flow::Continue)
     }
 }

@@ -80,13 +80,13 @@ pub fn kappa_probe(setup: &Setup) -> Result<Option<KappaProbe>, HillError> {
         .iter()
         .filter_map(|frac| {
             let t = HOLD + frac * duration;
-            let k = sink.samples.partition_point(|x| x.s.t < t);
+            let k = sink.samples.partition_point(|x| x.state.t < t);
             let x = sink.samples.get(k)?;
-            let k_ae = x.s.q * m.f_ae_max * m.force_length.slope(x.s.l_ae);
-            let k_se = m.serial.stiffness(x.s.l_se);
+            let k_ae = x.state.q * m.f_ae_max * m.force_length.slope(x.state.l_ae);
+            let k_se = m.serial.stiffness(x.state.l_se);
             Some(KappaInstant {
-                t: x.s.t - HOLD,
-                l_ae: x.s.l_ae,
+                t: x.state.t - HOLD,
+                l_ae: x.state.l_ae,
                 kappa_eff: x.kappa_eff?,
                 kappa_a2: k_ae / (k_ae + k_se),
             })

@@ -496,11 +496,11 @@ impl Sink for SettleSink {
             return Ok(Flow::Continue);
         }
         self.last = Some(*s);
-        let t = s.s.t;
+        let t = s.state.t;
         if t < self.start {
             return Ok(Flow::Continue);
         }
-        let x = if self.mode.measures_velocity() { s.s.v_m } else { s.s.f_m };
+        let x = if self.mode.measures_velocity() { s.state.v_m } else { s.state.f_m };
         // Sliding-window minimum and maximum over [t - window, t] (a sliver of slack for
         // rounding of the grid) with monotone queues: O(1) per sample on average, where a
         // scan of the window would cost its length per sample.
@@ -597,7 +597,7 @@ pub fn run_job_with(
     }
     let last = sink.last.or(report.last);
     let (f_m, v_m, kappa_eff, t) = match last {
-        Some(l) => (l.s.f_m, l.s.v_m, l.kappa_eff, l.s.t - HOLD),
+        Some(l) => (l.state.f_m, l.state.v_m, l.kappa_eff, l.state.t - HOLD),
         None => (f64::NAN, f64::NAN, None, 0.0),
     };
     let note = match (&report.outcome, sink.settled) {
@@ -641,7 +641,7 @@ struct TraceSink(Vec<Trace>);
 
 impl Sink for TraceSink {
     fn sample(&mut self, s: &Sample) -> std::io::Result<Flow> {
-        let m = &s.s;
+        let m = &s.state;
         self.0.push(Trace {
             t: m.t,
             l_m: m.l_m,

@@ -53,7 +53,7 @@ fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, c
         let _ = sink.event(e).unwrap();
     }
     for st in &recorded.steps {
-        while let Some(s) = samples.next_if(|s| s.s.t <= st.t) {
+        while let Some(s) = samples.next_if(|s| s.state.t <= st.t) {
             let _ = sink.sample(s).unwrap();
         }
         let _ = sink.step(st).unwrap();

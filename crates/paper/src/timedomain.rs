@@ -113,21 +113,21 @@ pub fn sweep(muscle: &Value, forces: &[f64]) -> Result<Vec<SweepPoint>, PaperErr
         let earlier = sink
             .samples
             .iter()
-            .min_by(|a, b| (a.s.t - t_probe).abs().total_cmp(&(b.s.t - t_probe).abs()))
-            .map_or(last.s.f_m, |s| s.s.f_m);
+            .min_by(|a, b| (a.state.t - t_probe).abs().total_cmp(&(b.state.t - t_probe).abs()))
+            .map_or(last.state.f_m, |s| s.state.f_m);
         let closed = hill
             .steady_at_velocity(v, f0, c_h0)
             .ok_or_else(|| PaperError(format!("no closed-form force at v = {v} m/s")))?;
         out.push(SweepPoint {
             v_cmd: v,
             ramp,
-            f_m: last.s.f_m,
+            f_m: last.state.f_m,
             enthalpy_excess: last.enthalpy_rate - last.h0,
             h0: last.h0,
             efficiency: last.efficiency,
             kappa_eff: last.kappa_eff,
             se_share: last.se_share,
-            settle: ((last.s.f_m - earlier) / last.s.f_m).abs(),
+            settle: ((last.state.f_m - earlier) / last.state.f_m).abs(),
             closed,
         });
     }

@@ -36,7 +36,7 @@ struct Trajectory(Vec<[f64; 2]>);
 
 impl Sink for Trajectory {
     fn sample(&mut self, s: &Sample) -> std::io::Result<sedof_core::integrate::Flow> {
-        self.0.push([s.s.l_m, s.s.l_se]);
+        self.0.push([s.state.l_m, s.state.l_se]);
         Ok(sedof_core::integrate::Flow::Continue)
     }
 }

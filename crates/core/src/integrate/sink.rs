@@ -260,7 +260,7 @@ mod tests {
         // every grid sample it covers was delivered, none after it.
         let last_step = rec.steps.last().unwrap();
         assert_eq!(last_step.t, t);
-        let covered = all.samples.iter().filter(|s| s.s.t < t - 1e-9).count();
+        let covered = all.samples.iter().filter(|s| s.state.t < t - 1e-9).count();
         assert!(rec.samples.len() >= 100 && rec.samples.len() <= covered + 1, "{} of {covered}", rec.samples.len());
         assert_eq!(&all.samples[..rec.samples.len()], &rec.samples[..], "the samples before the stop are the run's");
         assert!(rec.samples.len() < full.samples as usize);

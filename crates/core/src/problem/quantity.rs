@@ -133,24 +133,24 @@ const INPUT: &str = "Input signal: neural excitation u with activation dynamics,
 
 /// Every quantity a [`Sample`] carries, in CSV order (see the module documentation).
 pub const QUANTITIES: [Quantity; 41] = [
-    num("t", "s", TIME, "Simulation time", |s| s.s.t),
-    num("q", "1", STATE, "Activation q in [0, 1]", |s| s.s.q).also(Channel::Protocol),
-    num("u", "1", STATE, INPUT, |s| s.s.u).also(Channel::Protocol),
-    num("l_m", "m", STATE, "Muscle length l_M (outer end)", |s| s.s.l_m),
-    num("l_se", "m", STATE, "Serial elastic element length l_SE", |s| s.s.l_se),
-    num("l_ae", "m", STATE, "Active element (= parallel damper) length l_AE = l_M - l_SE", |s| s.s.l_ae),
-    num("v_m", "m/s", STATE, "Muscle velocity dl_M/dt (shortening negative)", |s| s.s.v_m),
-    num("v_se", "m/s", STATE, "SE velocity dl_SE/dt", |s| s.s.v_se),
-    num("v_ae", "m/s", STATE, "AE velocity dl_AE/dt", |s| s.s.v_ae),
-    num("a_m", "m/s^2", STATE, "Muscle acceleration d2l_M/dt2 (inertial phases, else 0)", |s| s.s.a_m).not_in_csv(),
-    num("f_m", "N", FORCES, "Muscle force F_M at the outer end", |s| s.s.f_m),
-    num("f_se", "N", FORCES, "Elastic force of the serial element F_SE(l_SE)", |s| s.s.f_se),
-    num("f_ae", "N", FORCES, "Active element force F_AE", |s| s.s.f_ae),
-    num("f_m0", "N", FORCES, "Isometric force F_M,0 = q * F_AE,max * f_L(l_AE)", |s| s.s.f_m0).not_in_csv(),
-    num("f_pde", "N", FORCES, "Parallel damper force F_PDE = d_PDE * dl_AE/dt", |s| s.s.f_pde),
-    num("d_pde", "N*s/m", FORCES, "Parallel damper coefficient d_PDE(F_M) of Eq. 4", |s| s.s.d_pde),
-    num("f_sde", "N", FORCES, "Serial damper force (0 without a serial damper)", |s| s.s.f_sde),
-    num("d_se", "N*s/m", FORCES, "Serial damper coefficient (0 without a serial damper)", |s| s.s.d_se),
+    num("t", "s", TIME, "Simulation time", |s| s.state.t),
+    num("q", "1", STATE, "Activation q in [0, 1]", |s| s.state.q).also(Channel::Protocol),
+    num("u", "1", STATE, INPUT, |s| s.state.u).also(Channel::Protocol),
+    num("l_m", "m", STATE, "Muscle length l_M (outer end)", |s| s.state.l_m),
+    num("l_se", "m", STATE, "Serial elastic element length l_SE", |s| s.state.l_se),
+    num("l_ae", "m", STATE, "Active element (= parallel damper) length l_AE = l_M - l_SE", |s| s.state.l_ae),
+    num("v_m", "m/s", STATE, "Muscle velocity dl_M/dt (shortening negative)", |s| s.state.v_m),
+    num("v_se", "m/s", STATE, "SE velocity dl_SE/dt", |s| s.state.v_se),
+    num("v_ae", "m/s", STATE, "AE velocity dl_AE/dt", |s| s.state.v_ae),
+    num("a_m", "m/s^2", STATE, "Muscle acceleration d2l_M/dt2 (inertial phases, else 0)", |s| s.state.a_m).not_in_csv(),
+    num("f_m", "N", FORCES, "Muscle force F_M at the outer end", |s| s.state.f_m),
+    num("f_se", "N", FORCES, "Elastic force of the serial element F_SE(l_SE)", |s| s.state.f_se),
+    num("f_ae", "N", FORCES, "Active element force F_AE", |s| s.state.f_ae),
+    num("f_m0", "N", FORCES, "Isometric force F_M,0 = q * F_AE,max * f_L(l_AE)", |s| s.state.f_m0).not_in_csv(),
+    num("f_pde", "N", FORCES, "Parallel damper force F_PDE = d_PDE * dl_AE/dt", |s| s.state.f_pde),
+    num("d_pde", "N*s/m", FORCES, "Parallel damper coefficient d_PDE(F_M) of Eq. 4", |s| s.state.d_pde),
+    num("f_sde", "N", FORCES, "Serial damper force (0 without a serial damper)", |s| s.state.f_sde),
+    num("d_se", "N*s/m", FORCES, "Serial damper coefficient (0 without a serial damper)", |s| s.state.d_se),
     opt(
         "kappa_eff",
         "1",
@@ -275,7 +275,7 @@ mod tests {
     #[test]
     fn every_reader_reads_its_own_field() {
         let mut s = Sample { kappa_eff: Some(0.5), efficiency: Some(0.25), ..Sample::default() };
-        s.s.l_m = 0.06;
+        s.state.l_m = 0.06;
         s.residual = -3e-9;
         assert_eq!(find("l_m").unwrap().read.value(&s), Some(0.06));
         assert_eq!(find("residual").unwrap().read.value(&s), Some(-3e-9));

@@ -30,7 +30,7 @@ impl EventTotals {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
     /// The instantaneous mechanics.
-    pub s: Snapshot,
+    pub state: Snapshot,
     /// Emergent gearing ratio `(dl_SE/dt) / (dl_M/dt)`; `None` while `|dl_M/dt|` is
     /// below `KAPPA_EFF_MIN_SPEED` (m/s).
     pub kappa_eff: Option<f64>,
@@ -155,7 +155,7 @@ impl Problem {
             se_share: (p_m.abs() > significant).then(|| p_se / p_m),
             ae_rate,
             ae_efficiency,
-            s,
+            state: s,
         }
     }
 }
@@ -189,10 +189,10 @@ mod tests {
         let samples = run("", release, 0.35);
         for s in &samples {
             let scale = s.enthalpy_rate.abs().max(s.p_se.abs()).max(s.h0);
-            assert!((s.ae_rate - (s.enthalpy_rate + s.p_se)).abs() <= 1e-12 * scale, "t = {}", s.s.t);
+            assert!((s.ae_rate - (s.enthalpy_rate + s.p_se)).abs() <= 1e-12 * scale, "t = {}", s.state.t);
             assert!((s.ae_rate - (-s.p_ae + s.h0)).abs() <= 1e-15 * scale.max(1.0));
         }
-        let early = samples.iter().find(|s| (s.s.t - 0.2014).abs() < 1e-9).unwrap();
+        let early = samples.iter().find(|s| (s.state.t - 0.2014).abs() < 1e-9).unwrap();
         let (excess, ae_excess) = (early.enthalpy_rate - early.h0, early.ae_rate - early.h0);
         assert!(ae_excess < 0.05 * excess, "{ae_excess} vs {excess}");
         assert!(early.ae_efficiency.unwrap() < 0.5 * early.efficiency.unwrap());
@@ -208,7 +208,7 @@ mod tests {
         let ramp = r#"{"type": "isovelocity", "length": 0.06, "start": 0.0, "velocity": -0.05}"#;
         let samples = run(r#", "closure": {"type": "gearing", "kappa": 0.2}"#, ramp, 0.05);
         let last = samples.last().unwrap();
-        let geared = last.s.f_m * 0.2 * last.s.v_m;
+        let geared = last.state.f_m * 0.2 * last.state.v_m;
         assert!(geared < -1e-3, "{geared}");
         assert!((last.ae_rate - (last.enthalpy_rate + geared)).abs() < 1e-12 * last.enthalpy_rate);
     }

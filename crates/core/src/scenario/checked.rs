@@ -256,8 +256,8 @@ mod tests {
         let (a, b) = (run(&s), run(&longer));
         assert_eq!((a.len(), b.len()), (101, 201));
         // The same run up to 0.1 s (to the tolerance: the steps aim at another end), then more.
-        assert!((a[100].s.f_m - b[100].s.f_m).abs() < 1e-6 * a[100].s.f_m);
-        assert_eq!(b[200].s.t, 0.2);
+        assert!((a[100].state.f_m - b[100].state.f_m).abs() < 1e-6 * a[100].state.f_m);
+        assert_eq!(b[200].state.t, 0.2);
         // A number set through `with` arrives bit for bit.
         let x: f64 = 0.1 + 0.2;
         assert_eq!(s.with("duration", x).unwrap().duration().to_bits(), x.to_bits());

@@ -80,7 +80,7 @@ impl Batch {
         for it in &self.items {
             match it {
                 Item::Sample(s) => {
-                    let t = s.s.t;
+                    let t = s.state.t;
                     put(chunk, 0, t, &mut |out| enc.state.encode(&mut enc.numbers, out, s));
                     put(chunk, 1, t, &mut |out| enc.forces.encode(&mut enc.numbers, out, s));
                     put(chunk, 2, t, &mut |out| enc.energy.encode(&mut enc.numbers, out, s));

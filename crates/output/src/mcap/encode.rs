@@ -176,9 +176,9 @@ mod tests {
         let encoders: Vec<_> = tables.iter().map(|t| Encoder::new(t.clone(), &mut numbers)).collect();
         let mut odd = samples();
         // Values that repeat, turn non-finite and vanish (an optional field), in turn.
-        odd[3].s.f_ae = f64::NAN;
+        odd[3].state.f_ae = f64::NAN;
         odd[4].kappa_eff = None;
-        odd[5].s.q = odd[4].s.q;
+        odd[5].state.q = odd[4].state.q;
         let mut repeats = 0;
         for (k, s) in odd.iter().enumerate() {
             for (e, fields) in encoders.iter().zip(&tables) {
@@ -188,7 +188,7 @@ mod tests {
                 channels::encode(&mut plain, fields, s);
                 assert_eq!(String::from_utf8(fast).unwrap(), String::from_utf8(plain).unwrap(), "sample {k}");
             }
-            repeats += usize::from(k > 0 && odd[k - 1].s.f_ae == s.s.f_ae);
+            repeats += usize::from(k > 0 && odd[k - 1].state.f_ae == s.state.f_ae);
         }
         assert!(repeats > 100, "the cache was exercised ({repeats} repeats)");
         let step = StepRecord {

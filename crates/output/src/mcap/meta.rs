@@ -115,7 +115,7 @@ pub(crate) fn run_record(run: &RunInfo<'_>) -> Metadata {
         .n("energy_max_term", rep.max_energy_term)
         .n("energy_relative_residual", rep.relative_residual());
     if let Some(last) = &rep.last {
-        r.n("end_time", last.s.t);
+        r.n("end_time", last.state.t);
     }
     if let Err(e) = &rep.outcome {
         r.s("error_kind", e.kind()).s("error_message", e.to_string());
