@@ -180,17 +180,25 @@ fn no_progress_bar_off_a_terminal_and_one_on_it() {
     }
     // On a terminal (`script` provides one), the bar is drawn, then cleared before the line.
     let cmd = format!("'{}' {}", env!("CARGO_BIN_EXE_sedof"), args.join(" "));
+    let started = std::time::Instant::now();
     let Some(o) = on_terminal(dir.path(), &cmd) else {
         eprintln!("no `script` here: terminal check skipped");
         return;
     };
+    let wall = started.elapsed().as_secs_f64();
     let screen = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{screen}");
-    assert!(screen.contains("% of the simulated time"), "a bar on the terminal: {screen:?}");
     assert!(screen.contains("wrote /dev/null (1000001 samples, completed, "), "{screen:?}");
     // With -q, nothing on the terminal either.
     let o = on_terminal(dir.path(), &format!("{cmd} -q")).unwrap();
     assert!(String::from_utf8_lossy(&o.stdout).trim().is_empty(), "{:?}", String::from_utf8_lossy(&o.stdout));
+    // The bar appears after 1 s of wall time; the terminal run is timed on its own, since
+    // the machine's load can differ between the two runs.
+    if wall < 1.5 {
+        eprintln!("no_progress_bar_off_a_terminal_and_one_on_it: the terminal run took {wall:.2} s; bar check skipped");
+        return;
+    }
+    assert!(screen.contains("% of the simulated time"), "a bar on the terminal: {screen:?}");
 }
 
 #[test]

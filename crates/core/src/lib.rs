@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+mod bisect;
 pub mod integrate;
 pub mod laws;
 pub mod model;

@@ -224,29 +224,12 @@ impl SerialElastic for SerialLaw {
                 } else if f >= f_end {
                     t.x_max() + (f - f_end) / t.end_slope()
                 } else {
-                    invert_increasing(|l| self.force(l) - f, t.x_min(), t.x_max())
+                    crate::bisect::root_of_increasing(|l| self.force(l) - f, t.x_min(), t.x_max())
                 }
             }
             Self::Custom(law) => law.length_at(f),
         }
     }
-}
-
-/// Root of an increasing function bracketed by `[lo, hi]` by bisection to machine
-/// precision (a table inverse is not on any hot path).
-fn invert_increasing(g: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if g(mid) < 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 #[cfg(test)]

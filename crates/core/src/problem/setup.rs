@@ -215,22 +215,10 @@ impl Problem {
         if f_ae(l_m - slack) <= 0.0 {
             return Ok(slack);
         }
-        let (mut lo, mut hi) = (slack, l_m);
-        if g(hi) <= 0.0 {
+        if g(l_m) <= 0.0 {
             return Err(SetupError::NoEquilibrium { l_m, q: q_of(0.0), f_se: m.serial.force(l_m), f_ae: f_ae(0.0) });
         }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if g(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Ok(0.5 * (lo + hi))
+        Ok(crate::bisect::root_of_increasing(&g, slack, l_m))
     }
 
     /// Applies the events at stop time `t` to the state `y` of phase `old` (at `t`):
