@@ -218,7 +218,7 @@ impl Problem {
         if g(l_m) <= 0.0 {
             return Err(SetupError::NoEquilibrium { l_m, q: q_of(0.0), f_se: m.serial.force(l_m), f_ae: f_ae(0.0) });
         }
-        Ok(crate::bisect::root_of_increasing(&g, slack, l_m))
+        Ok(crate::bisect::root_of_increasing(g, slack, l_m))
     }
 
     /// Applies the events at stop time `t` to the state `y` of phase `old` (at `t`):
