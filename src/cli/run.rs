@@ -42,6 +42,24 @@ impl From<CompressionArg> for mcap::Compression {
     }
 }
 
+/// Message encoding of the MCAP channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EncodingArg {
+    /// Protobuf messages, schemas as descriptor sets (default: smaller, faster to write).
+    Protobuf,
+    /// JSON messages with JSON Schemas (the files of earlier versions, byte for byte).
+    Json,
+}
+
+impl From<EncodingArg> for mcap::Encoding {
+    fn from(e: EncodingArg) -> Self {
+        match e {
+            EncodingArg::Protobuf => mcap::Encoding::Protobuf,
+            EncodingArg::Json => mcap::Encoding::Json,
+        }
+    }
+}
+
 /// Arguments of `sedof run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -56,6 +74,10 @@ pub struct RunArgs {
     /// Compression of the MCAP chunks.
     #[arg(long, value_enum, default_value_t = CompressionArg::Zstd, value_name = "KIND")]
     pub compression: CompressionArg,
+    /// Message encoding of the MCAP channels (same topics, field names and values in
+    /// both; see docs/foxglove.md).
+    #[arg(long, value_enum, default_value_t = EncodingArg::Protobuf, value_name = "KIND")]
+    pub encoding: EncodingArg,
     /// Record the wall-clock time of the run in the MCAP `run` metadata (the file then
     /// differs from run to run; without it, one scenario always gives the same bytes).
     #[arg(long)]
@@ -212,6 +234,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         if attachment_name.ends_with(".json") { attachment_name } else { format!("{attachment_name}.json") };
     let options = McapOptions {
         compression: args.compression.into(),
+        encoding: args.encoding.into(),
         record_timing: args.record_timing,
         ..McapOptions::default()
     };

@@ -9,7 +9,7 @@ use sedof_core::problem::quantity::{Channel, Home, Read, QUANTITIES};
 use sedof_core::problem::{Problem, Sample};
 use sedof_core::scenario::Scenario;
 use sedof_output::csv::CsvSink;
-use sedof_output::mcap::{McapOptions, McapSink, SAMPLED_TOPICS};
+use sedof_output::mcap::{Encoding, McapOptions, McapSink, SAMPLED_TOPICS};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::Cursor;
@@ -53,9 +53,11 @@ fn number(msg: &[u8], key: &str) -> Option<f64> {
     Some(text[at..end].parse().unwrap_or_else(|_| panic!("{key} = {}", &text[at..end])))
 }
 
-/// The samples written as MCAP: per sampled topic, its schema and its messages.
+/// The samples written as JSON MCAP (`tests/protobuf.rs` checks the protobuf files): per sampled topic, its schema and its messages.
 fn mcap(p: &Problem, samples: &[Sample], report: &integrate::Report) -> BTreeMap<String, (Value, Vec<Vec<u8>>)> {
-    let mut sink = McapSink::new(Cursor::new(Vec::new()), None, &McapOptions::default()).unwrap();
+    let mut sink =
+        McapSink::new(Cursor::new(Vec::new()), None, &McapOptions { encoding: Encoding::Json, ..Default::default() })
+            .unwrap();
     sink.begin(p.header()).unwrap();
     for s in samples {
         let _ = sink.sample(s).unwrap();

@@ -8,15 +8,29 @@
 
 use super::chunk::{ChunkBuf, SLOTS};
 use super::encode::Encoders;
+use super::options::Encoding;
 use super::record::MESSAGE_HEAD;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::{Event, Sample};
 
-/// Estimated encoded bytes of one output sample (four messages; measured about 1.0-1.1
-/// KiB on the shipped scenarios), of a step and of an event.
-const SAMPLE_BYTES: usize = 1024;
-const STEP_BYTES: usize = 128;
-const EVENT_BYTES: usize = 192;
+/// Estimated encoded bytes of one output sample (four messages), of a step and of an
+/// event. JSON: a sample measured about 1.0-1.1 KiB on the shipped scenarios. Protobuf:
+/// 9 or 10 bytes per number (key and 8 bytes), about 430 bytes a sample.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Sizes {
+    sample: usize,
+    step: usize,
+    event: usize,
+}
+
+impl Sizes {
+    pub fn of(encoding: Encoding) -> Self {
+        match encoding {
+            Encoding::Json => Sizes { sample: 1024, step: 128, event: 192 },
+            Encoding::Protobuf => Sizes { sample: 432, step: 40, event: 80 },
+        }
+    }
+}
 
 /// One thing to log, in the order the run produced it.
 // Nearly every item is a sample; boxing them to shrink the rare steps and events would
@@ -40,8 +54,9 @@ pub(crate) struct Batch {
 }
 
 impl Batch {
-    /// Adds an item; returns whether the batch has reached `chunk_size` (estimated).
-    pub fn push(&mut self, item: Item, chunk_size: usize) -> bool {
+    /// Adds an item; returns whether the batch has reached `chunk_size` (estimated with
+    /// `sizes`).
+    pub fn push(&mut self, item: Item, chunk_size: usize, sizes: Sizes) -> bool {
         match item {
             Item::Sample(_) => self.counts[..4].iter_mut().for_each(|c| *c += 1),
             Item::Step(_) => self.counts[4] += 1,
@@ -49,7 +64,7 @@ impl Batch {
         }
         self.items.push(item);
         let [samples, .., steps, events] = self.counts.map(|n| n as usize);
-        samples * SAMPLE_BYTES + steps * STEP_BYTES + events * EVENT_BYTES >= chunk_size
+        samples * sizes.sample + steps * sizes.step + events * sizes.event >= chunk_size
     }
 
     /// Sequence numbers of the batch after this one.
@@ -69,7 +84,7 @@ impl Batch {
     }
 
     /// Encodes every item into `chunk` (cleared first), channel ids from `ids`. Returns
-    /// the JSON payload bytes written.
+    /// the payload bytes written.
     pub fn build(&self, ids: &[u16; SLOTS], enc: &mut Encoders, chunk: &mut ChunkBuf) -> u64 {
         chunk.clear();
         let mut seq = self.seq0;
@@ -81,13 +96,12 @@ impl Batch {
             match it {
                 Item::Sample(s) => {
                     let t = s.state.t;
-                    put(chunk, 0, t, &mut |out| enc.state.encode(&mut enc.numbers, out, s));
-                    put(chunk, 1, t, &mut |out| enc.forces.encode(&mut enc.numbers, out, s));
-                    put(chunk, 2, t, &mut |out| enc.energy.encode(&mut enc.numbers, out, s));
-                    put(chunk, 3, t, &mut |out| enc.protocol.encode(&mut enc.numbers, out, s));
+                    for k in 0..4 {
+                        put(chunk, k, t, &mut |out| enc.sample(k, out, s));
+                    }
                 }
-                Item::Step(st) => put(chunk, 4, st.t, &mut |out| enc.step.encode(&mut enc.numbers, out, st)),
-                Item::Event(e) => put(chunk, 5, e.t, &mut |out| enc.event.encode(&mut enc.numbers, out, e)),
+                Item::Step(st) => put(chunk, 4, st.t, &mut |out| enc.step(out, st)),
+                Item::Event(e) => put(chunk, 5, e.t, &mut |out| enc.event(out, e)),
             }
         }
         (chunk.records.len() - MESSAGE_HEAD * chunk.messages as usize) as u64

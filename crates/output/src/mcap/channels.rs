@@ -5,68 +5,18 @@
 //! only `/protocol`'s `mode` (a string derived from the sample) and the step and event
 //! channels are listed here.
 
+use super::field::f;
+pub(crate) use super::field::{Field, Get};
 #[cfg(test)]
 use super::json::Obj;
 use sedof_core::integrate::StepRecord;
-use sedof_core::problem::quantity::{channel_fields, Channel, Quantity, Read};
+use sedof_core::problem::quantity::{channel_fields, Channel};
 use sedof_core::problem::{Event, EventKind, Sample};
 
+use super::options::Encoding;
+use super::proto_schema;
 use serde_json::{json, Map, Value};
-
-/// How a field's value is read and typed.
-pub(crate) enum Get<T> {
-    /// Always a finite number.
-    Num(fn(&T) -> f64),
-    /// A number, left out of the message where undefined.
-    Opt(fn(&T) -> Option<f64>),
-    /// A non-negative integer.
-    Int(fn(&T) -> u64),
-    /// A boolean.
-    Bool(fn(&T) -> bool),
-    /// A string, with its allowed values (empty: any).
-    Str(fn(&T) -> &'static str, &'static [&'static str]),
-}
-
-impl<T> Clone for Get<T> {
-    fn clone(&self) -> Self {
-        match self {
-            Get::Num(g) => Get::Num(*g),
-            Get::Opt(g) => Get::Opt(*g),
-            Get::Int(g) => Get::Int(*g),
-            Get::Bool(g) => Get::Bool(*g),
-            Get::Str(g, v) => Get::Str(*g, v),
-        }
-    }
-}
-
-/// One property of a channel's messages.
-pub(crate) struct Field<T> {
-    pub(crate) name: &'static str,
-    pub(crate) unit: &'static str,
-    pub(crate) doc: &'static str,
-    pub(crate) get: Get<T>,
-}
-
-impl<T> Clone for Field<T> {
-    fn clone(&self) -> Self {
-        Field { name: self.name, unit: self.unit, doc: self.doc, get: self.get.clone() }
-    }
-}
-
-impl Field<Sample> {
-    /// The field of a sample quantity.
-    fn of(q: &Quantity) -> Self {
-        let get = match q.read {
-            Read::Num(g) => Get::Num(g),
-            Read::Opt(g) => Get::Opt(g),
-        };
-        Field { name: q.name, unit: q.unit, doc: q.doc, get }
-    }
-}
-
-const fn f<T>(name: &'static str, unit: &'static str, doc: &'static str, get: Get<T>) -> Field<T> {
-    Field { name, unit, doc, get }
-}
+use std::collections::BTreeMap;
 
 /// Appends one message of `fields` for `v` to `out`: the plain writer, kept as the
 /// reference that the output's encoder ([`super::encode`]) is tested against.
@@ -215,14 +165,36 @@ pub(crate) fn sampled_fields(c: Channel) -> Vec<Field<Sample>> {
     fields
 }
 
-/// Every channel's topic, schema name and JSON Schema, in file order ([`TOPICS`]).
-pub(crate) fn schemas() -> Vec<(&'static str, &'static str, Value)> {
-    let mut out: Vec<_> = SAMPLED
-        .iter()
-        .map(|(c, sp)| (sp.topic, sp.schema_name, schema(sp.schema_name, sp.description, &sampled_fields(*c))))
-        .collect();
-    out.push((STEP_SPEC.topic, STEP_SPEC.schema_name, schema(STEP_SPEC.schema_name, STEP_SPEC.description, STEP)));
-    out.push((EVENT_SPEC.topic, EVENT_SPEC.schema_name, schema(EVENT_SPEC.schema_name, EVENT_SPEC.description, EVENT)));
+/// A channel as written: topic, schema name, schema bytes and channel metadata.
+pub(crate) struct Written {
+    pub topic: &'static str,
+    pub schema_name: &'static str,
+    pub schema: Vec<u8>,
+    pub metadata: BTreeMap<String, String>,
+}
+
+impl Written {
+    fn of<T>(sp: &Spec, fields: &[Field<T>], encoding: Encoding) -> Self {
+        let (schema, metadata) = match encoding {
+            Encoding::Json => {
+                // Serializing a `Value` cannot fail.
+                let s = serde_json::to_vec(&schema(sp.schema_name, sp.description, fields)).unwrap_or_default();
+                (s, BTreeMap::new())
+            }
+            Encoding::Protobuf => {
+                (proto_schema::descriptor_set(sp.schema_name, sp.description, fields), proto_schema::units(fields))
+            }
+        };
+        Written { topic: sp.topic, schema_name: sp.schema_name, schema, metadata }
+    }
+}
+
+/// Every channel in `encoding`, in file order ([`TOPICS`]): the JSON Schema, or the
+/// protobuf descriptor set with the `units` metadata.
+pub(crate) fn schemas(encoding: Encoding) -> Vec<Written> {
+    let mut out: Vec<_> = SAMPLED.iter().map(|(c, sp)| Written::of(sp, &sampled_fields(*c), encoding)).collect();
+    out.push(Written::of(&STEP_SPEC, STEP, encoding));
+    out.push(Written::of(&EVENT_SPEC, EVENT, encoding));
     out
 }
 
@@ -283,7 +255,7 @@ mod tests {
             "t,p_m,p_ae,p_pde,p_se,p_sde,e_se,w_m,w_ae,q_pde,q_sde,q_events,residual,h0,enthalpy_rate,efficiency,se_share,ae_rate,ae_efficiency"
         );
         assert_eq!(names(Channel::Protocol), "t,mode,cmd_length,cmd_force,load_velocity,q,u");
-        let topics: Vec<&str> = schemas().iter().map(|s| s.0).collect();
+        let topics: Vec<&str> = schemas(Encoding::Json).iter().map(|s| s.topic).collect();
         assert_eq!(topics, TOPICS);
         assert_eq!(SAMPLED.map(|s| s.1.topic), SAMPLED_TOPICS);
         assert_eq!(SAMPLED.map(|s| s.0), Channel::ALL);

@@ -13,6 +13,8 @@
 
 use super::channels::{self, Field, Get};
 use super::json;
+use super::options::Encoding;
+use super::proto_encode::ProtoEncoders;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::quantity::Channel;
 use sedof_core::problem::{Event, Sample};
@@ -28,12 +30,15 @@ pub(crate) struct Encoders {
     pub protocol: Encoder<Sample>,
     pub step: Encoder<StepRecord>,
     pub event: Encoder<Event>,
+    /// The protobuf encoders, in a protobuf file (the JSON ones are then unused).
+    proto: Option<ProtoEncoders>,
 }
 
 impl Encoders {
-    pub fn new() -> Self {
+    pub fn new(encoding: Encoding) -> Self {
         let mut n = Numbers::new();
         Encoders {
+            proto: (encoding == Encoding::Protobuf).then(ProtoEncoders::new),
             state: Encoder::new(channels::sampled_fields(Channel::State), &mut n),
             forces: Encoder::new(channels::sampled_fields(Channel::Forces), &mut n),
             energy: Encoder::new(channels::sampled_fields(Channel::Energy), &mut n),
@@ -41,6 +46,37 @@ impl Encoders {
             step: Encoder::new(channels::STEP.to_vec(), &mut n),
             event: Encoder::new(channels::EVENT.to_vec(), &mut n),
             numbers: n,
+        }
+    }
+
+    /// Appends the message of sampled channel `slot` (in [`Channel::ALL`] order) for `s`.
+    #[inline]
+    pub fn sample(&mut self, slot: usize, out: &mut Vec<u8>, s: &Sample) {
+        if let Some(p) = &self.proto {
+            return p.sampled[slot].encode(out, s);
+        }
+        let e = match slot {
+            0 => &self.state,
+            1 => &self.forces,
+            2 => &self.energy,
+            _ => &self.protocol,
+        };
+        e.encode(&mut self.numbers, out, s);
+    }
+
+    /// Appends the message of a step record.
+    pub fn step(&mut self, out: &mut Vec<u8>, st: &StepRecord) {
+        match &self.proto {
+            Some(p) => p.step.encode(out, st),
+            None => self.step.encode(&mut self.numbers, out, st),
+        }
+    }
+
+    /// Appends the message of an event.
+    pub fn event(&mut self, out: &mut Vec<u8>, e: &Event) {
+        match &self.proto {
+            Some(p) => p.event.encode(out, e),
+            None => self.event.encode(&mut self.numbers, out, e),
         }
     }
 }

@@ -10,7 +10,7 @@
 
 use super::chunk::{ChunkBuf, SLOTS};
 use super::record::{self, ChunkHead, ChunkIndex, Placed, Statistics};
-use super::writer::RecordWriter;
+use super::writer::{ChannelDef, RecordWriter};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
@@ -24,7 +24,7 @@ pub(crate) struct FileWriter<W: Write> {
     /// Scratch buffer for records.
     buf: Vec<u8>,
     schemas: Vec<(u16, String, String, Vec<u8>)>,
-    channels: Vec<(u16, u16, String, String)>,
+    channels: Vec<(u16, u16, String, String, BTreeMap<String, String>)>,
     /// Channel id of each slot.
     slot_ids: [u16; SLOTS],
     chunk_indexes: Vec<ChunkIndex>,
@@ -77,17 +77,17 @@ impl<W: Write> RecordWriter for FileWriter<W> {
     }
 
     /// Adds a schema and a channel using it; the `k`-th channel is chunk slot `k`, id `k + 1`.
-    fn channel(&mut self, topic: &str, schema_name: &str, schema: &[u8], encoding: &str) -> io::Result<u16> {
+    fn channel(&mut self, c: &ChannelDef<'_>) -> io::Result<u16> {
         let slot = self.channels.len();
         if slot == SLOTS {
-            return Err(io::Error::other(format!("{topic}: at most {SLOTS} channels per file")));
+            return Err(io::Error::other(format!("{}: at most {SLOTS} channels per file", c.topic)));
         }
         let id = (slot + 1) as u16;
-        record::schema(&mut self.buf, id, schema_name, "jsonschema", schema);
-        record::channel(&mut self.buf, id, id, topic, encoding);
+        record::schema(&mut self.buf, id, c.schema_name, c.schema_encoding, c.schema);
+        record::channel(&mut self.buf, id, id, c.topic, c.message_encoding, c.metadata);
         self.flush_buf()?;
-        self.schemas.push((id, schema_name.to_string(), "jsonschema".to_string(), schema.to_vec()));
-        self.channels.push((id, id, topic.to_string(), encoding.to_string()));
+        self.schemas.push((id, c.schema_name.to_string(), c.schema_encoding.to_string(), c.schema.to_vec()));
+        self.channels.push((id, id, c.topic.to_string(), c.message_encoding.to_string(), c.metadata.clone()));
         self.slot_ids[slot] = id;
         self.stats.schema_count += 1;
         self.stats.channel_count += 1;
@@ -196,8 +196,8 @@ impl<W: Write> RecordWriter for FileWriter<W> {
         }
         group(&mut s, record::SCHEMA, at);
         let at = s.len();
-        for (id, schema_id, topic, encoding) in &self.channels {
-            record::channel(&mut s, *id, *schema_id, topic, encoding);
+        for (id, schema_id, topic, encoding, meta) in &self.channels {
+            record::channel(&mut s, *id, *schema_id, topic, encoding, meta);
         }
         group(&mut s, record::CHANNEL, at);
         let at = s.len();

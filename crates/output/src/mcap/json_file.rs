@@ -10,7 +10,7 @@
 
 use super::chosen::Writer;
 use super::chunk::{ChunkBuf, Packer, SLOTS};
-use super::writer::RecordWriter;
+use super::writer::{ChannelDef, RecordWriter};
 use super::McapOptions;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
@@ -57,7 +57,15 @@ impl<W: Write> JsonMcap<W> {
     /// `schema` (named `schema_name`). At most six channels.
     pub fn channel(&mut self, topic: &str, schema_name: &str, schema: &serde_json::Value) -> io::Result<JsonChannel> {
         let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-        let id = self.file.channel(topic, schema_name, &data, "json")?;
+        let none = BTreeMap::new();
+        let id = self.file.channel(&ChannelDef {
+            topic,
+            schema_name,
+            schema_encoding: "jsonschema",
+            schema: &data,
+            message_encoding: "json",
+            metadata: &none,
+        })?;
         let slot = self.channels;
         self.channels += 1;
         Ok(JsonChannel { slot, id })
@@ -103,7 +111,12 @@ mod tests {
     #[test]
     fn messages_metadata_and_chunks_read_back_with_the_strict_reader() {
         for compression in Compression::ALL {
-            let opts = McapOptions { compression, chunk_size: 4 << 10, record_timing: false };
+            let opts = McapOptions {
+                compression,
+                chunk_size: 4 << 10,
+                record_timing: false,
+                encoding: crate::mcap::Encoding::Json,
+            };
             let mut f = JsonMcap::new(std::io::Cursor::new(Vec::new()), "test", &opts).unwrap();
             let schema = json!({"type": "object", "properties": {"k": {"type": "integer"}}});
             let a = f.channel("/a", "A", &schema).unwrap();

@@ -41,6 +41,7 @@ mod channels;
 mod chosen;
 mod chunk;
 mod encode;
+mod field;
 mod file;
 pub mod inspect;
 mod json;
@@ -48,17 +49,19 @@ mod json_file;
 mod meta;
 mod options;
 mod pipe;
+mod proto_encode;
+mod proto_schema;
 mod record;
 mod writer;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
 pub use json_file::{JsonChannel, JsonMcap};
 pub(crate) use meta::RunInfo;
-pub use options::{Compression, McapOptions, ScenarioFile};
+pub use options::{Compression, Encoding, McapOptions, ScenarioFile};
 
 use crate::atomic::AtomicFile;
 use crate::destination::Destination;
-use batch::{Batch, Item};
+use batch::{Batch, Item, Sizes};
 use chosen::Writer;
 use chunk::SLOTS;
 use pipe::Pipe;
@@ -69,7 +72,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
-use writer::RecordWriter;
+use writer::{ChannelDef, RecordWriter};
 
 /// Streams a run into an MCAP file on any [`Destination`] ([`McapSink::create`] for a
 /// file that appears under its name only when the run is worth keeping).
@@ -128,7 +131,7 @@ impl<W: Destination> McapSink<W> {
         backlog: usize,
     ) -> io::Result<Self> {
         let mut f = Writer::start(out, &format!("sedof {}", env!("CARGO_PKG_VERSION")))?;
-        let ids = add_channels(&mut f)?;
+        let ids = add_channels(&mut f, opts.encoding)?;
         // Up to 4 chunks wait between the threads: keep one chunk at most 64 MiB.
         let chunk_size = opts.chunk_size.clamp(1 << 10, 1 << 26) as usize;
         Ok(Self {
@@ -164,7 +167,7 @@ impl<W: Destination> McapSink<W> {
 
     fn put(&mut self, item: Item, messages: u64) -> io::Result<Flow> {
         self.messages += messages;
-        if self.batch.push(item, self.chunk_size) {
+        if self.batch.push(item, self.chunk_size, Sizes::of(self.opts.encoding)) {
             self.send_batch()?;
         }
         Ok(Flow::Continue)
@@ -199,13 +202,19 @@ impl<W: Destination> McapSink<W> {
     }
 }
 
-/// The six channels with their JSON schemas (from the quantity table); returns their
-/// ids by slot.
-fn add_channels<W: Write>(f: &mut Writer<W>) -> io::Result<[u16; SLOTS]> {
+/// The six channels with their schemas in `encoding` (from the quantity table); returns
+/// their ids by slot.
+fn add_channels<W: Write>(f: &mut Writer<W>, encoding: Encoding) -> io::Result<[u16; SLOTS]> {
     let mut ids = [0u16; SLOTS];
-    for (i, (topic, schema_name, schema)) in channels::schemas().iter().enumerate() {
-        let data = serde_json::to_vec(schema).map_err(io::Error::other)?;
-        ids[i] = f.channel(topic, schema_name, &data, "json")?;
+    for (i, ch) in channels::schemas(encoding).iter().enumerate() {
+        ids[i] = f.channel(&ChannelDef {
+            topic: ch.topic,
+            schema_name: ch.schema_name,
+            schema_encoding: encoding.schema_encoding(),
+            schema: &ch.schema,
+            message_encoding: encoding.name(),
+            metadata: &ch.metadata,
+        })?;
     }
     Ok(ids)
 }
@@ -220,7 +229,8 @@ impl<W: Destination> Sink for McapSink<W> {
             f.attachment(&name, "application/json", &bytes)?;
         }
         // Room for a chunk's records: the target size and the sample that crosses it.
-        let pipe = Pipe::start(f, ids, self.opts.compression, self.chunk_size + (64 << 10), self.backlog)?;
+        let pipe =
+            Pipe::start(f, ids, self.opts.compression, self.opts.encoding, self.chunk_size + (64 << 10), self.backlog)?;
         self.batch = pipe.fresh([0; SLOTS]);
         self.pipe = Some(pipe);
         self.header = Some(run.clone());
@@ -279,7 +289,8 @@ mod tests {
         let p = problem();
         for compression in Compression::ALL {
             // Small chunks, so there are many and the queue fills.
-            let opts = McapOptions { compression, chunk_size: 32 << 10, record_timing: false };
+            let opts =
+                McapOptions { compression, chunk_size: 32 << 10, record_timing: false, encoding: Encoding::Json };
             let mut files = Vec::new();
             for backlog in [None, Some(1), Some(usize::MAX)] {
                 let (report, r) = write(&p, Cursor::new(Vec::new()), &opts, backlog);
@@ -329,7 +340,12 @@ mod tests {
     #[test]
     fn a_slow_disk_holds_the_run_back_instead_of_piling_up_chunks() {
         let p = problem();
-        let opts = McapOptions { compression: Compression::Lz4, chunk_size: 16 << 10, record_timing: false };
+        let opts = McapOptions {
+            compression: Compression::Lz4,
+            chunk_size: 16 << 10,
+            record_timing: false,
+            encoding: Encoding::Json,
+        };
         // The queue's peak is read just before the run finishes.
         struct Peek<'a>(&'a mut McapSink<Slow>, usize);
         impl Sink for Peek<'_> {
@@ -386,7 +402,12 @@ mod tests {
     fn a_panicking_writer_ends_the_run_with_an_error_instead_of_hanging() {
         let p = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
-            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 4 << 10, record_timing: false };
+            let opts = McapOptions {
+                compression: Compression::Zstd,
+                chunk_size: 4 << 10,
+                record_timing: false,
+                encoding: Encoding::Json,
+            };
             let (tx, rx) = std::sync::mpsc::channel();
             let p = p.clone();
             std::thread::spawn(move || {
@@ -428,7 +449,12 @@ mod tests {
     fn a_write_error_reaches_the_run_and_nothing_hangs() {
         let p = problem();
         for backlog in [None, Some(1), Some(usize::MAX)] {
-            let opts = McapOptions { compression: Compression::Zstd, chunk_size: 32 << 10, record_timing: false };
+            let opts = McapOptions {
+                compression: Compression::Zstd,
+                chunk_size: 32 << 10,
+                record_timing: false,
+                encoding: Encoding::Json,
+            };
             let (report, r) = write(&p, Full { written: 0, limit: 200 << 10 }, &opts, backlog);
             // A failure while finishing (the last chunks, the summary) is the run's
             // outcome too: the sink's `finish` reports it.

@@ -55,6 +55,45 @@ impl fmt::Display for Compression {
     }
 }
 
+/// How the messages of a file are encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Encoding {
+    /// Protobuf messages (schema: a serialized `FileDescriptorSet`, one per channel,
+    /// generated from the channel's fields): the default, smaller and faster to write.
+    #[default]
+    Protobuf,
+    /// JSON messages with JSON Schemas: the files written before protobuf existed, byte
+    /// for byte.
+    Json,
+}
+
+impl Encoding {
+    /// Every choice, in the order `--help` lists them.
+    pub const ALL: [Encoding; 2] = [Encoding::Protobuf, Encoding::Json];
+
+    /// The name used on the command line, and the channels' message encoding.
+    pub fn name(self) -> &'static str {
+        match self {
+            Encoding::Protobuf => "protobuf",
+            Encoding::Json => "json",
+        }
+    }
+
+    /// The schema records' encoding.
+    pub(crate) fn schema_encoding(self) -> &'static str {
+        match self {
+            Encoding::Protobuf => "protobuf",
+            Encoding::Json => "jsonschema",
+        }
+    }
+}
+
+impl fmt::Display for Encoding {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The scenario file as given, stored as an attachment.
 #[derive(Debug, Clone, Copy)]
 pub struct ScenarioFile<'a> {
@@ -75,10 +114,17 @@ pub struct McapOptions {
     /// Record the run's wall-clock time in the `run` metadata (two runs of one scenario
     /// then give different bytes).
     pub record_timing: bool,
+    /// Message encoding of every channel.
+    pub encoding: Encoding,
 }
 
 impl Default for McapOptions {
     fn default() -> Self {
-        Self { compression: Compression::default(), chunk_size: 1 << 20, record_timing: false }
+        Self {
+            compression: Compression::default(),
+            chunk_size: 1 << 20,
+            record_timing: false,
+            encoding: Encoding::default(),
+        }
     }
 }

@@ -13,8 +13,8 @@
 use super::batch::Batch;
 use super::chunk::{ChunkBuf, Packer, SLOTS};
 use super::encode::Encoders;
+use super::options::{Compression, Encoding};
 use super::writer::RecordWriter;
-use super::Compression;
 use std::collections::VecDeque;
 use std::io;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -46,8 +46,8 @@ struct Builder {
 }
 
 impl Builder {
-    fn new(ids: [u16; SLOTS], compression: Compression) -> Self {
-        Builder { ids, compression, enc: Encoders::new(), packer: Packer::default() }
+    fn new(ids: [u16; SLOTS], compression: Compression, encoding: Encoding) -> Self {
+        Builder { ids, compression, enc: Encoders::new(encoding), packer: Packer::default() }
     }
 
     /// Encodes and seals `batch` into `chunk`; returns the payload bytes.
@@ -148,6 +148,7 @@ impl<F: RecordWriter + Send + 'static> Pipe<F> {
         file: F,
         ids: [u16; SLOTS],
         compression: Compression,
+        encoding: Encoding,
         capacity: usize,
         backlog: usize,
     ) -> io::Result<Self> {
@@ -155,8 +156,9 @@ impl<F: RecordWriter + Send + 'static> Pipe<F> {
         let s = shared.clone();
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || writer(file, &s, Builder::new(ids, compression), capacity))?;
-        Ok(Pipe { shared, worker: Some(worker), builder: Builder::new(ids, compression), capacity, backlog })
+            .spawn(move || writer(file, &s, Builder::new(ids, compression, encoding), capacity))?;
+        let builder = Builder::new(ids, compression, encoding);
+        Ok(Pipe { shared, worker: Some(worker), builder, capacity, backlog })
     }
 
     /// An empty batch (a reused one when there is one), starting at sequence numbers

@@ -120,14 +120,21 @@ pub(crate) fn schema(out: &mut Vec<u8>, id: u16, name: &str, encoding: &str, dat
     end(out, at);
 }
 
-/// Channel record (no channel metadata).
-pub(crate) fn channel(out: &mut Vec<u8>, id: u16, schema_id: u16, topic: &str, encoding: &str) {
+/// Channel record.
+pub(crate) fn channel(
+    out: &mut Vec<u8>,
+    id: u16,
+    schema_id: u16,
+    topic: &str,
+    encoding: &str,
+    meta: &BTreeMap<String, String>,
+) {
     let at = begin(out, CHANNEL);
     u16_(out, id);
     u16_(out, schema_id);
     string(out, topic);
     string(out, encoding);
-    string_map(out, &BTreeMap::new());
+    string_map(out, meta);
     end(out, at);
 }
 

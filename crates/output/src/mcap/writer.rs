@@ -15,6 +15,21 @@ use super::chunk::ChunkBuf;
 use std::collections::BTreeMap;
 use std::io;
 
+/// A channel to add, with its schema.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ChannelDef<'a> {
+    pub topic: &'a str,
+    pub schema_name: &'a str,
+    /// `jsonschema` or `protobuf`.
+    pub schema_encoding: &'a str,
+    /// The schema's bytes (a JSON Schema, or a serialized `FileDescriptorSet`).
+    pub schema: &'a [u8],
+    /// `json` or `protobuf`.
+    pub message_encoding: &'a str,
+    /// The channel's metadata map (empty for JSON channels).
+    pub metadata: &'a BTreeMap<String, String>,
+}
+
 /// A writer of MCAP records.
 pub(crate) trait RecordWriter: Sized {
     /// What the file is written into (handed back by [`RecordWriter::finish`]).
@@ -23,10 +38,10 @@ pub(crate) trait RecordWriter: Sized {
     /// Starts a file: the magic and the header record, `library` naming the writer.
     fn start(out: Self::Out, library: &str) -> io::Result<Self>;
 
-    /// Adds a JSON-Schema schema and a channel using it, with message encoding
-    /// `encoding`; returns the channel id. Ids count from 1 in the order channels are
-    /// added, and the `k`-th channel (from 0) is slot `k` of every chunk's index.
-    fn channel(&mut self, topic: &str, schema_name: &str, schema: &[u8], encoding: &str) -> io::Result<u16>;
+    /// Adds a schema and a channel using it; returns the channel id. Ids count from 1 in
+    /// the order channels are added, and the `k`-th channel (from 0) is slot `k` of every
+    /// chunk's index.
+    fn channel(&mut self, c: &ChannelDef<'_>) -> io::Result<u16>;
 
     /// Writes a metadata record.
     fn metadata(&mut self, name: &str, m: &BTreeMap<String, String>) -> io::Result<()>;
