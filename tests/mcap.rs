@@ -1,7 +1,10 @@
 //! MCAP output (issue 3): files written by `sedof run` read back with the `mcap` crate.
 //! Channels, schemas (every message validated), counts on the output grid, log times,
 //! metadata, the scenario attachment, agreement with the CSV, failure and interrupt
-//! handling, byte-for-byte reproducibility, and `sedof inspect`.
+//! handling, byte-for-byte reproducibility, and `sedof inspect`. These check the JSON
+//! files (`--encoding json`); the protobuf files, the default, are decoded field by
+//! field against the CSV in `crates/output/tests/protobuf.rs`, and the default and its
+//! `sedof inspect` listing are checked at the end here.
 
 use crate::common::*;
 use sedof_core::scenario::Scenario;
@@ -65,7 +68,10 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
     let scen = scenario("quick-release.json");
     let text = std::fs::read(&scen).unwrap();
     let out = dir.path().join("qr.mcap");
-    let o = sedof(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let o = sedof(
+        dir.path(),
+        &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let summary = json(&o);
     let r = read(&out);
@@ -231,7 +237,19 @@ fn csv_and_mcap_carry_the_same_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let scen = scenario("quick-release.json");
     let (out, csv) = (dir.path().join("r.mcap"), dir.path().join("r.csv"));
-    run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--csv", csv.to_str().unwrap()]);
+    run_ok(
+        dir.path(),
+        &[
+            "run",
+            "--encoding",
+            "json",
+            scen.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+    );
     let r = read(&out);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -277,7 +295,16 @@ fn a_failing_run_keeps_its_partial_data_and_says_what_failed() {
     let out = dir.path().join("f.mcap");
     let o = sedof(
         dir.path(),
-        &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--set", "solver.max_steps=50"],
+        &[
+            "run",
+            "--encoding",
+            "json",
+            scen.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--set",
+            "solver.max_steps=50",
+        ],
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("solver.max_steps"), "{}", stderr(&o));
@@ -312,10 +339,10 @@ fn the_same_scenario_gives_the_same_bytes_and_timing_only_on_request() {
     let scen = scenario("length-steps.json");
     let s = scen.to_str().unwrap();
     let (a, b, c) = (dir.path().join("a.mcap"), dir.path().join("b.mcap"), dir.path().join("c.mcap"));
-    run_ok(dir.path(), &["run", s, "-o", a.to_str().unwrap()]);
-    run_ok(dir.path(), &["run", s, "-o", b.to_str().unwrap()]);
+    run_ok(dir.path(), &["run", "--encoding", "json", s, "-o", a.to_str().unwrap()]);
+    run_ok(dir.path(), &["run", "--encoding", "json", s, "-o", b.to_str().unwrap()]);
     assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(), "two runs differ");
-    run_ok(dir.path(), &["run", s, "-o", c.to_str().unwrap(), "--record-timing"]);
+    run_ok(dir.path(), &["run", "--encoding", "json", s, "-o", c.to_str().unwrap(), "--record-timing"]);
     let w = f64_of(&read(&c).metadata["run"], "wall_time_s");
     assert!(w > 0.0 && w < 60.0, "wall time {w}");
 }
@@ -327,7 +354,10 @@ fn every_compression_reads_back_the_same_messages() {
     let mut all = Vec::new();
     for kind in ["none", "lz4", "zstd"] {
         let out = dir.path().join(format!("{kind}.mcap"));
-        run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--compression", kind]);
+        run_ok(
+            dir.path(),
+            &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--compression", kind],
+        );
         let r = read(&out);
         let want = if kind == "none" { "" } else { kind };
         assert!(r.summary.chunk_indexes.iter().all(|c| c.compression == want), "{kind}");
@@ -339,7 +369,7 @@ fn every_compression_reads_back_the_same_messages() {
         "sizes none > lz4 > zstd: {:?}",
         all.iter().map(|x| x.1).collect::<Vec<_>>()
     );
-    let o = sedof(dir.path(), &["run", scen.to_str().unwrap(), "--compression", "brotli"]);
+    let o = sedof(dir.path(), &["run", "--encoding", "json", scen.to_str().unwrap(), "--compression", "brotli"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("brotli"), "{}", stderr(&o));
 }
@@ -378,7 +408,10 @@ fn every_crc_index_offset_and_statistic_checks_out() {
     let scen = scenario("quick-release.json");
     for kind in ["none", "lz4", "zstd"] {
         let out = dir.path().join(format!("{kind}.mcap"));
-        run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--compression", kind]);
+        run_ok(
+            dir.path(),
+            &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--compression", kind],
+        );
         let r = read(&out);
         let counts = strict_record_counts(&r.buf).expect("every record, CRC and length checks out");
         // The check can fail: one flipped byte in the first chunk's data, or in the footer's
@@ -436,7 +469,7 @@ fn every_crc_index_offset_and_statistic_checks_out() {
 fn without_o_the_file_is_named_after_the_scenario_and_bad_input_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let scen = scenario("isotonic-clamp.json");
-    run_ok(dir.path(), &["run", scen.to_str().unwrap()]);
+    run_ok(dir.path(), &["run", "--encoding", "json", scen.to_str().unwrap()]);
     let name = Scenario::from_json(&std::fs::read_to_string(&scen).unwrap()).unwrap().name().to_string();
     let files: Vec<String> =
         std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
@@ -444,16 +477,27 @@ fn without_o_the_file_is_named_after_the_scenario_and_bad_input_writes_nothing()
     assert_eq!(read(&dir.path().join(format!("{name}.mcap"))).metadata["run"]["status"], "completed");
 
     let empty = tempfile::tempdir().unwrap();
-    run_ok(empty.path(), &["run", scen.to_str().unwrap(), "--no-output"]);
+    run_ok(empty.path(), &["run", "--encoding", "json", scen.to_str().unwrap(), "--no-output"]);
     let out = empty.path().join("x.mcap");
-    let o =
-        sedof(empty.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--set", "muscle.r_pde=2"]);
+    let o = sedof(
+        empty.path(),
+        &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--set", "muscle.r_pde=2"],
+    );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("r_pde"), "{}", stderr(&o));
     let csv = empty.path().join("x.csv");
     let o = sedof(
         empty.path(),
-        &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--csv", out.to_str().unwrap()],
+        &[
+            "run",
+            "--encoding",
+            "json",
+            scen.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--csv",
+            out.to_str().unwrap(),
+        ],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let _ = csv;
@@ -467,7 +511,16 @@ fn sigint_finishes_the_file_with_every_sample_so_far() {
     let out = dir.path().join("long.mcap");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sedof"))
         .current_dir(dir.path())
-        .args(["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--set", "duration=1000"])
+        .args([
+            "run",
+            "--encoding",
+            "json",
+            scen.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--set",
+            "duration=1000",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -509,7 +562,7 @@ fn inspect_reports_channels_counts_times_metadata_and_attachments() {
     let dir = tempfile::tempdir().unwrap();
     let scen = scenario("quick-release.json");
     let out = dir.path().join("qr.mcap");
-    run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    run_ok(dir.path(), &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     let o = sedof(dir.path(), &["inspect", out.to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let j = json(&o);
@@ -562,7 +615,16 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_temporary_file() {
     let csv = dir.path().join("long.csv");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_sedof"))
         .current_dir(dir.path())
-        .args(["run", scen.to_str().unwrap(), "-o", out.to_str().unwrap(), "--csv", csv.to_str().unwrap()])
+        .args([
+            "run",
+            "--encoding",
+            "json",
+            scen.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
         .args(["--set", "duration=1000"])
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -589,4 +651,43 @@ fn a_second_ctrl_c_ends_at_once_and_leaves_no_temporary_file() {
     if out.exists() {
         assert_eq!(read(&out).metadata["run"]["status"], "interrupted");
     }
+}
+
+#[test]
+fn protobuf_is_the_default_with_the_same_channels_and_counts_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let scen = scenario("quick-release.json");
+    let (pb, js) = (dir.path().join("pb.mcap"), dir.path().join("js.mcap"));
+    run_ok(dir.path(), &["run", scen.to_str().unwrap(), "-o", pb.to_str().unwrap()]);
+    run_ok(dir.path(), &["run", "--encoding", "json", scen.to_str().unwrap(), "-o", js.to_str().unwrap()]);
+    let summary = |p: &Path| mcap::Summary::read(&std::fs::read(p).unwrap()).unwrap().unwrap();
+    let (a, b) = (summary(&pb), summary(&js));
+    let listing = |s: &mcap::Summary| {
+        s.channels
+            .values()
+            .map(|c| {
+                (
+                    c.topic.clone(),
+                    c.schema.as_ref().unwrap().name.clone(),
+                    s.stats.as_ref().unwrap().channel_message_counts[&c.id],
+                )
+            })
+            .collect::<std::collections::BTreeSet<_>>()
+    };
+    assert_eq!(listing(&a).len(), 6);
+    assert_eq!(listing(&a), listing(&b));
+    for c in a.channels.values() {
+        assert_eq!(
+            (c.message_encoding.as_str(), c.schema.as_ref().unwrap().encoding.as_str()),
+            ("protobuf", "protobuf")
+        );
+        assert!(c.metadata["units"].starts_with("{\"t\":\"s\""), "{}", c.topic);
+    }
+    assert!(std::fs::metadata(&pb).unwrap().len() < std::fs::metadata(&js).unwrap().len());
+    let o = sedof(dir.path(), &["inspect", pb.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(text.contains("messages  protobuf / sedof.MuscleState (protobuf)"), "{text}");
+    let o = sedof(dir.path(), &["inspect", js.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(text.contains("messages  json / sedof.MuscleState (jsonschema)"), "{text}");
 }

@@ -53,7 +53,8 @@ impl Encoders {
     #[inline]
     pub fn sample(&mut self, slot: usize, out: &mut Vec<u8>, s: &Sample) {
         if let Some(p) = &self.proto {
-            return p.sampled[slot].encode(out, s);
+            p.sampled[slot].encode(out, s);
+            return;
         }
         let e = match slot {
             0 => &self.state,

@@ -3,8 +3,11 @@
 //!
 //! Layout of a file:
 //!
-//! * Six channels, message encoding `json`, schema encoding `jsonschema` (draft 2020-12;
-//!   every property has a description ending in its unit in brackets):
+//! * Six channels, in one of two encodings ([`Encoding`]): protobuf (the default;
+//!   schema a `FileDescriptorSet` from [`proto_schema`], field comments and a `units`
+//!   channel metadata entry give the units, messages from [`proto_encode`]) or JSON
+//!   (schema encoding `jsonschema`, draft 2020-12; every property has a description
+//!   ending in its unit in brackets; messages from [`encode`]):
 //!   `/muscle/state`, `/muscle/forces`, `/muscle/energy`, `/protocol` (one message per
 //!   output grid point `t_k = k / rate`, `k = 0..=floor(duration · rate)`),
 //!   `/solver/step` (one per accepted integrator step) and `/events` (one per handled
