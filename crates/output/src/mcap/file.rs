@@ -14,6 +14,9 @@ use super::writer::{ChannelDef, RecordWriter};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
+/// A channel as the summary repeats it: id, schema id, topic, message encoding, metadata.
+type ChannelRow = (u16, u16, String, String, BTreeMap<String, String>);
+
 /// An MCAP file being written.
 pub(crate) struct FileWriter<W: Write> {
     out: W,
@@ -24,7 +27,7 @@ pub(crate) struct FileWriter<W: Write> {
     /// Scratch buffer for records.
     buf: Vec<u8>,
     schemas: Vec<(u16, String, String, Vec<u8>)>,
-    channels: Vec<(u16, u16, String, String, BTreeMap<String, String>)>,
+    channels: Vec<ChannelRow>,
     /// Channel id of each slot.
     slot_ids: [u16; SLOTS],
     chunk_indexes: Vec<ChunkIndex>,
