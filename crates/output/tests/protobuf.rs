@@ -4,14 +4,15 @@
 //! bit (an empty CSV cell is an absent optional field). Every compression is read by the
 //! `mcap` crate's strict reader.
 
-use sedof_core::integrate::{self, Control, Sink, VecSink};
+use sedof_core::integrate::{self, Sink, VecSink};
 use sedof_core::problem::quantity::{Channel, QUANTITIES};
-use sedof_core::problem::{Problem, Sample};
-use sedof_core::scenario::Scenario;
-use sedof_output::csv::CsvSink;
+use sedof_core::problem::Problem;
 use sedof_output::mcap::{Compression, Encoding, McapOptions, McapSink, SAMPLED_TOPICS};
 use std::collections::BTreeMap;
 use std::io::Cursor;
+
+mod common;
+use common::{csv, run};
 
 /// One decoded protobuf field value.
 #[derive(Debug, Clone)]
@@ -122,34 +123,6 @@ fn descriptor(set: &[u8]) -> (String, BTreeMap<u64, FieldInfo>) {
         fields.insert(num(3).unwrap(), info);
     }
     (name, fields)
-}
-
-fn run(protocol: &str) -> (Problem, VecSink, integrate::Report) {
-    let text = format!(
-        r#"{{"name": "q", "duration": 0.3, "output": {{"rate": 500}},
-        "muscle": {{"f_ae_max": 30, "d_pde_max": 1000, "r_pde": 0.01,
-                   "serial": {{"law": "linear", "slack_length": 0.01, "stiffness": 30000}}}},
-        "activation": 1.0, "protocol": {protocol}}}"#
-    );
-    let p = Problem::new(&Scenario::from_json(&text).unwrap()).unwrap();
-    let mut sink = VecSink::default();
-    let report = integrate::run(&p, &mut sink, &Control::default());
-    assert!(report.outcome.is_ok());
-    (p, sink, report)
-}
-
-fn csv(samples: &[Sample], report: &integrate::Report) -> (Vec<String>, Vec<Vec<String>>) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("q.csv");
-    let mut sink = CsvSink::create(&path).unwrap();
-    for s in samples {
-        let _ = sink.sample(s).unwrap();
-    }
-    sink.finish(report).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
-    let header = lines.next().unwrap();
-    (header, lines.collect())
 }
 
 fn write(p: &Problem, sink_in: &VecSink, report: &integrate::Report, opts: &McapOptions) -> Vec<u8> {

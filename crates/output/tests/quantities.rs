@@ -4,45 +4,16 @@
 //! repeat), and in every CSV row and MCAP message carries the value its reader gives.
 //! A quantity added to the table is checked here without touching this file.
 
-use sedof_core::integrate::{self, Control, Sink, VecSink};
+use sedof_core::integrate::{self, Sink};
 use sedof_core::problem::quantity::{Channel, Home, Read, QUANTITIES};
 use sedof_core::problem::{Problem, Sample};
-use sedof_core::scenario::Scenario;
-use sedof_output::csv::CsvSink;
 use sedof_output::mcap::{Encoding, McapOptions, McapSink, SAMPLED_TOPICS};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
-/// A short run whose samples cover every protocol quantity being defined and undefined.
-fn run(protocol: &str) -> (Problem, VecSink, integrate::Report) {
-    let text = format!(
-        r#"{{"name": "q", "duration": 0.3, "output": {{"rate": 500}},
-        "muscle": {{"f_ae_max": 30, "d_pde_max": 1000, "r_pde": 0.01,
-                   "serial": {{"law": "linear", "slack_length": 0.01, "stiffness": 30000}}}},
-        "activation": 1.0, "protocol": {protocol}}}"#
-    );
-    let p = Problem::new(&Scenario::from_json(&text).unwrap()).unwrap();
-    let mut sink = VecSink::default();
-    let report = integrate::run(&p, &mut sink, &Control::default());
-    assert!(report.outcome.is_ok());
-    (p, sink, report)
-}
-
-/// The samples written as CSV: header cells and rows.
-fn csv(samples: &[Sample], report: &integrate::Report) -> (Vec<String>, Vec<Vec<String>>) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("q.csv");
-    let mut sink = CsvSink::create(&path).unwrap();
-    for s in samples {
-        let _ = sink.sample(s).unwrap();
-    }
-    sink.finish(report).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
-    let header = lines.next().unwrap();
-    (header, lines.collect())
-}
+mod common;
+use common::{csv, run};
 
 /// The number written for `key` in the JSON object `msg`, parsed from its text (exactly,
 /// as the CSV cells are; `None` if the key is absent).
