@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::io::Cursor;
 
 mod common;
-use common::{csv, run};
+use common::{csv, run, PROTOCOLS};
 
 /// One decoded protobuf field value.
 #[derive(Debug, Clone)]
@@ -143,13 +143,8 @@ fn write(p: &Problem, sink_in: &VecSink, report: &integrate::Report, opts: &Mcap
 
 #[test]
 fn every_protobuf_number_equals_the_csv_bit_for_bit() {
-    let protocols = [
-        r#"{"type": "inertial", "length": 0.06, "release": 0.1, "mass": 0.5}"#,
-        r#"{"type": "isotonic", "length": 0.06, "release": 0.1, "force": 10.0}"#,
-        r#"{"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": 0.05}"#,
-    ];
     let (mut compared, mut absent) = (0usize, 0usize);
-    for protocol in protocols {
+    for protocol in PROTOCOLS {
         let (p, vs, report) = run(protocol);
         let (header, rows) = csv(&vs.samples, &report);
         let bytes = write(&p, &vs, &report, &McapOptions::default());

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use std::io::Cursor;
 
 mod common;
-use common::{csv, run};
+use common::{csv, run, PROTOCOLS};
 
 /// The number written for `key` in the JSON object `msg`, parsed from its text (exactly,
 /// as the CSV cells are; `None` if the key is absent).
@@ -54,15 +54,9 @@ fn topic(c: Channel) -> &'static str {
 
 #[test]
 fn every_table_entry_is_in_the_csv_and_its_channels_with_the_same_value() {
-    let protocols = [
-        r#"{"type": "inertial", "length": 0.06, "release": 0.1, "mass": 0.5}"#,
-        r#"{"type": "isotonic", "length": 0.06, "release": 0.1, "force": 10.0}"#,
-        // Stretching: the efficiencies are undefined.
-        r#"{"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": 0.05}"#,
-    ];
     let mut seen_defined = vec![false; QUANTITIES.len()];
     let mut seen_undefined = vec![false; QUANTITIES.len()];
-    for protocol in protocols {
+    for protocol in PROTOCOLS {
         let (p, sink, report) = run(protocol);
         let samples = &sink.samples;
         let (header, rows) = csv(samples, &report);

@@ -6,6 +6,15 @@ use sedof_core::problem::{Problem, Sample};
 use sedof_core::scenario::Scenario;
 use sedof_output::csv::CsvSink;
 
+/// Protocols whose runs together show every quantity defined and undefined: a release
+/// against a mass, a force clamp, and a stretching ramp (where the efficiencies are
+/// undefined).
+pub const PROTOCOLS: [&str; 3] = [
+    r#"{"type": "inertial", "length": 0.06, "release": 0.1, "mass": 0.5}"#,
+    r#"{"type": "isotonic", "length": 0.06, "release": 0.1, "force": 10.0}"#,
+    r#"{"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": 0.05}"#,
+];
+
 /// A short run whose samples cover every protocol quantity being defined and undefined.
 pub fn run(protocol: &str) -> (Problem, VecSink, integrate::Report) {
     let text = format!(
