@@ -10,6 +10,7 @@ pub mod csv;
 mod destination;
 pub mod mcap;
 mod number;
+pub mod read;
 
 pub use destination::Destination;
 pub use number::{shortest, write_f64, write_shortest};

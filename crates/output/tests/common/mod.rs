@@ -31,6 +31,7 @@ pub fn run(protocol: &str) -> (Problem, VecSink, integrate::Report) {
 }
 
 /// The samples written as CSV: header cells and rows.
+#[allow(dead_code)] // not every test file that shares this module uses it
 pub fn csv(samples: &[Sample], report: &integrate::Report) -> (Vec<String>, Vec<Vec<String>>) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("q.csv");
