@@ -48,9 +48,41 @@ fn hill_json_and_outputs() {
         12,
         "one marker per settled point"
     );
-    // The sweep MCAP: every run's samples, one steady point per run on /hill/points,
+    // The sweep MCAP is protobuf by default and JSON with --encoding json; both decode to
+    // the same messages, value for value.
+    let out_json = dir.path().join("h-json");
+    let o = sedof(
+        dir.path(),
+        &[
+            "hill",
+            scenario.to_str().unwrap(),
+            "--points",
+            "6",
+            "-q",
+            "--encoding",
+            "json",
+            "-o",
+            out_json.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let proto_file = out.join("hill.mcap");
+    let summary = mcap::Summary::read(&std::fs::read(&proto_file).unwrap()).unwrap().unwrap();
+    for c in summary.channels.values() {
+        assert_eq!(
+            (c.message_encoding.as_str(), c.schema.as_ref().unwrap().encoding.as_str()),
+            ("protobuf", "protobuf")
+        );
+        assert!(c.metadata["units"].contains("\"f_m\":\"N\""), "{}: {:?}", c.topic, c.metadata);
+    }
+    let proto = sedof_output::read::read_messages(&proto_file).unwrap();
+    let from_json = sedof_output::read::read_messages(&out_json.join("hill.mcap")).unwrap();
+    assert_eq!(proto.keys().collect::<Vec<_>>(), ["/hill/points", "/hill/samples"]);
+    assert_eq!(proto, from_json);
+    assert_eq!(proto["/hill/points"].len(), 12);
+    // The JSON sweep file: every run's samples, one steady point per run on /hill/points,
     // runs end to end on the log-time axis.
-    let bytes = std::fs::read(out.join("hill.mcap")).unwrap();
+    let bytes = std::fs::read(out_json.join("hill.mcap")).unwrap();
     let (mut n_samples, mut last_time) = (0, 0);
     let mut hill_points = Vec::new();
     // Schemas Foxglove can read (one plain type per property), and every message valid

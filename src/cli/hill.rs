@@ -3,6 +3,7 @@
 //! `sedof-hill`; this module parses flags, shows progress and writes the outputs.
 
 use super::load;
+use super::run::EncodingArg;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -33,6 +34,10 @@ pub struct HillArgs {
     /// /hill/points) into DIR (created if missing).
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     pub output: Option<PathBuf>,
+    /// Message encoding of hill.mcap, as for `sedof run` (same topics, field names and
+    /// values in both; see docs/foxglove.md).
+    #[arg(long, value_enum, default_value_t = EncodingArg::Protobuf, value_name = "KIND")]
+    pub encoding: EncodingArg,
     /// Print one JSON object (points, fit, predicted, paper) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -138,7 +143,7 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
     }
     let doc = to_json(&analysis, scenario.name());
     if let Some(dir) = &args.output {
-        write_outputs(dir, &analysis, &doc).map_err(CliError::runtime)?;
+        write_outputs(dir, &analysis, &doc, args.encoding).map_err(CliError::runtime)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
@@ -377,7 +382,7 @@ fn hill_csv(a: &Analysis) -> String {
 
 /// Writes the four files into `dir` (missing folders are created); an error names the
 /// file as `-o` gave its folder.
-fn write_outputs(dir: &Path, a: &Analysis, doc: &Value) -> anyhow::Result<()> {
+fn write_outputs(dir: &Path, a: &Analysis, doc: &Value, encoding: EncodingArg) -> anyhow::Result<()> {
     let named = |name: &str, e: std::io::Error| anyhow!("-o {}: {}: {e}", dir.display(), dir.join(name).display());
     let put = |name: &str, bytes: &[u8]| -> anyhow::Result<()> {
         let write = || -> std::io::Result<()> {
@@ -393,7 +398,7 @@ fn write_outputs(dir: &Path, a: &Analysis, doc: &Value) -> anyhow::Result<()> {
     put("hill.svg", chart(a, &title).to_svg().as_bytes())?;
     let mcap = || -> std::io::Result<()> {
         let file = AtomicFile::create(&dir.join("hill.mcap"))?;
-        sedof_hill::record::write_mcap(file, a)?.commit()
+        sedof_hill::record::write_mcap(file, a, encoding.into())?.commit()
     };
     mcap().map_err(|e| named("hill.mcap", e))
 }

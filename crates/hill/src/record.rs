@@ -1,8 +1,9 @@
 //! The sweep as one MCAP file (for Foxglove): every run's samples and the steady points.
 //!
 //! `sedof-output`'s MCAP sink holds one run per file, so a sweep gets its own small
-//! layout, with JSON messages and JSON-Schema schemas like the run files, written through
-//! the output crate's own file writer ([`JsonMcap`]):
+//! layout, written through the output crate's [`MessageFile`] in either encoding of the
+//! run files (protobuf by default, JSON on request; schemas and messages generated from
+//! the field lists below, as for the run files):
 //!
 //! * `/hill/samples`: one message per output sample of every run, with the run index,
 //!   its mode and target, the run's own time `t` and the mechanics (lengths, velocities,
@@ -19,89 +20,124 @@
 //! runs overlap. Log time = publish time, in ns. The bytes depend only on the analysis
 //! (zstd level 1 on whole chunks, no wall-clock time).
 
-use crate::sweep::Trace;
+use crate::sweep::{SteadyPoint, Trace};
 use crate::Analysis;
-use sedof_core::problem::quantity::{self, Read};
-use sedof_output::mcap::{JsonMcap, McapOptions};
-use serde_json::{json, Map, Value};
+use sedof_output::mcap::{Encoding, Field, Get, McapOptions, MessageFile};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
-/// How a sweep sample's quantity is read from its [`Trace`].
-type FromTrace = fn(&Trace) -> Option<f64>;
+/// One message of `/hill/samples`: a recorded output sample of run `run`.
+struct SweepSample {
+    run: u64,
+    mode: &'static str,
+    target: f64,
+    trace: Trace,
+}
 
-/// The sample quantities a sweep sample carries, read from its [`Trace`]; name, unit and
+/// One message of `/hill/points`: the steady point of run `run`.
+struct SweepPoint {
+    run: u64,
+    point: SteadyPoint,
+}
+
+/// The names of the sweep modes (kept in step with [`Mode::name`] by a test).
+const MODES: [&str; 3] = ["isotonic", "isovelocity", "inertial"];
+
+/// The sample quantities a sweep sample carries, read from its [`Trace`]; unit and
 /// description come from the quantity table.
-const TRACED: [(&str, FromTrace); 9] = [
-    ("t", |r| Some(r.t)),
-    ("l_m", |r| Some(r.l_m)),
-    ("l_se", |r| Some(r.l_se)),
-    ("l_ae", |r| Some(r.l_ae)),
-    ("v_m", |r| Some(r.v_m)),
-    ("v_se", |r| Some(r.v_se)),
-    ("f_m", |r| Some(r.f_m)),
-    ("f_ae", |r| Some(r.f_ae)),
-    ("kappa_eff", |r| r.kappa_eff),
+const TRACED: [(&str, Get<SweepSample>); 9] = [
+    ("t", Get::Num(|s| s.trace.t)),
+    ("l_m", Get::Num(|s| s.trace.l_m)),
+    ("l_se", Get::Num(|s| s.trace.l_se)),
+    ("l_ae", Get::Num(|s| s.trace.l_ae)),
+    ("v_m", Get::Num(|s| s.trace.v_m)),
+    ("v_se", Get::Num(|s| s.trace.v_se)),
+    ("f_m", Get::Num(|s| s.trace.f_m)),
+    ("f_ae", Get::Num(|s| s.trace.f_ae)),
+    ("kappa_eff", Get::Opt(|s| s.trace.kappa_eff)),
 ];
 
-/// A property's schema and whether every message has it.
-type Prop = (Value, bool);
-
-fn prop(kind: &str, unit: &str, doc: &str) -> Prop {
-    (json!({"type": kind, "description": format!("{doc} [{unit}]")}), true)
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
 }
 
-/// A number that may be undefined: left out of the message then. Foxglove rejects a
-/// whole channel whose schema has a type list such as `["number", "null"]`, so optional
-/// numbers are plain numbers that are not required (as in the run files).
-fn opt(unit: &str, doc: &str) -> Prop {
-    (json!({"type": "number", "description": format!("{doc}; absent where undefined [{unit}]")}), false)
-}
-
-/// The property of a sample quantity, as the run files describe it.
-fn quantity_prop(name: &str) -> io::Result<Prop> {
-    let q = quantity::find(name).ok_or_else(|| io::Error::other(format!("{name} is not a sample quantity")))?;
-    let p = json!({"type": "number", "description": format!("{} [{}]", q.doc, q.unit)});
-    Ok((p, matches!(q.read, Read::Num(_))))
-}
-
-fn schema(title: &str, description: &str, props: &[(&str, Prop)]) -> Value {
-    let mut map = Map::new();
-    for (k, (v, _)) in props {
-        map.insert((*k).to_string(), v.clone());
+fn sample_fields() -> io::Result<Vec<Field<SweepSample>>> {
+    let mut fields = vec![
+        Field::new("run", "1", "Run index in job order", Get::Int(|s: &SweepSample| s.run)),
+        Field::new(
+            "mode",
+            "1",
+            "Force clamp, isovelocity ramp or mass release",
+            Get::Str(|s: &SweepSample| s.mode, &MODES),
+        ),
+        Field::new(
+            "target",
+            "N or m/s",
+            "Clamp force (isotonic) or ramp velocity dl_M/dt (isovelocity)",
+            Get::Num(|s: &SweepSample| s.target),
+        ),
+    ];
+    for (name, get) in TRACED {
+        let f =
+            Field::quantity(name, get).ok_or_else(|| io::Error::other(format!("{name} is not a sample quantity")))?;
+        fields.push(f);
     }
-    let required: Vec<&str> = props.iter().filter(|p| p.1 .1).map(|p| p.0).collect();
-    json!({
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": title, "description": description, "type": "object",
-        "properties": map, "required": required, "additionalProperties": false,
-    })
+    Ok(fields)
+}
+
+fn point_fields() -> Vec<Field<SweepPoint>> {
+    vec![
+        Field::new("run", "1", "Run index in job order", Get::Int(|p: &SweepPoint| p.run)),
+        Field::new(
+            "mode",
+            "1",
+            "Force clamp, isovelocity ramp or mass release",
+            Get::Str(|p: &SweepPoint| p.point.job.mode.name(), &MODES),
+        ),
+        Field::new(
+            "target",
+            "N or m/s",
+            "Clamp force (isotonic) or ramp velocity dl_M/dt (isovelocity)",
+            Get::Num(|p: &SweepPoint| p.point.job.target),
+        ),
+        Field::new("f_m", "N", "Muscle force at the end of the run", Get::Opt(|p: &SweepPoint| finite(p.point.f_m))),
+        Field::new("v_m", "m/s", "dl_M/dt at the end of the run", Get::Opt(|p: &SweepPoint| finite(p.point.v_m))),
+        Field::new(
+            "shortening_velocity",
+            "m/s",
+            "-dl_M/dt at the end of the run, Hill's v",
+            Get::Opt(|p: &SweepPoint| finite(-p.point.v_m)),
+        ),
+        Field::new(
+            "settled",
+            "1",
+            "Whether the steady-state criterion was met",
+            Get::Bool(|p: &SweepPoint| p.point.settled),
+        ),
+        Field::new(
+            "t_settle",
+            "s",
+            "Time after the release or ramp start at which the run ended",
+            Get::Num(|p: &SweepPoint| p.point.t),
+        ),
+        Field::new(
+            "spread",
+            "1",
+            "Relative spread of the watched quantity over the last window",
+            Get::Opt(|p: &SweepPoint| finite(p.point.spread)),
+        ),
+    ]
 }
 
 fn ns(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-fn num(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
-}
-
-/// The message bytes of `v` with undefined (null) fields left out.
-fn message(mut v: Value) -> Vec<u8> {
-    if let Value::Object(m) = &mut v {
-        m.retain(|_, x| !x.is_null());
-    }
-    serde_json::to_vec(&v).expect("JSON")
-}
-
-/// Writes the analysis' recorded runs (see [`crate::Options::record`]) and points as MCAP.
-pub fn write_mcap<W: Write>(out: W, a: &Analysis) -> io::Result<W> {
+/// Writes the analysis' recorded runs (see [`crate::Options::record`]) and points as MCAP
+/// in `encoding`.
+pub fn write_mcap<W: Write>(out: W, a: &Analysis, encoding: Encoding) -> io::Result<W> {
     let library = format!("sedof-hill {}", env!("CARGO_PKG_VERSION"));
-    let mut w = JsonMcap::new(out, &library, &McapOptions::default())?;
+    let mut w = MessageFile::new(out, &library, &McapOptions { encoding, ..McapOptions::default() })?;
     let s = &a.setup;
     let mut meta = BTreeMap::new();
     meta.insert("scenario".to_string(), s.original.name().to_string());
@@ -116,53 +152,19 @@ pub fn write_mcap<W: Write>(out: W, a: &Analysis) -> io::Result<W> {
         meta.insert("fit_rms".to_string(), f.rms.to_string());
     }
     w.metadata("hill", &meta)?;
-    let mode = (
-        json!({"type": "string", "enum": ["isotonic", "isovelocity"], "description": "force clamp or isovelocity ramp [-]"}),
-        true,
-    );
-    let run = (json!({"type": "integer", "minimum": 0, "description": "run index in job order [-]"}), true);
-    let target = prop("number", "N or m/s", "clamp force (isotonic) or ramp velocity dl_M/dt (isovelocity)");
-    let mut sample_props = vec![("run", run.clone()), ("mode", mode.clone()), ("target", target.clone())];
-    for (name, _) in TRACED {
-        sample_props.push((name, quantity_prop(name)?));
-    }
-    let sample_schema = schema("sedof.HillSample", "One output sample of one sweep run", &sample_props);
-    let point_schema = schema(
-        "sedof.HillPoint",
-        "The steady point of one sweep run",
-        &[
-            ("run", run),
-            ("mode", mode),
-            ("target", target),
-            ("f_m", opt("N", "muscle force at the end of the run")),
-            ("v_m", opt("m/s", "dl_M/dt at the end of the run")),
-            ("shortening_velocity", opt("m/s", "-dl_M/dt, Hill's v")),
-            ("settled", prop("boolean", "-", "whether the steady-state criterion was met")),
-            ("t_settle", prop("number", "s", "time after the release or ramp start at which the run ended")),
-            ("spread", opt("-", "spread of the watched quantity over the last window, relative")),
-        ],
-    );
-    let samples_ch = w.channel("/hill/samples", "sedof.HillSample", &sample_schema)?;
-    let points_ch = w.channel("/hill/points", "sedof.HillPoint", &point_schema)?;
+    let samples_ch =
+        w.channel("/hill/samples", "sedof.HillSample", "One output sample of one sweep run", sample_fields()?)?;
+    let points_ch =
+        w.channel("/hill/points", "sedof.HillPoint", "The steady point of one sweep run", point_fields())?;
     let mut offset = 0.0;
     for (k, p) in a.points.iter().enumerate() {
         let traces = a.traces.get(k).map_or(&[][..], |v| &v[..]);
+        let (run, mode, target) = (k as u64, p.job.mode.name(), p.job.target);
         for tr in traces {
-            let mut msg = Map::new();
-            msg.insert("run".into(), json!(k));
-            msg.insert("mode".into(), json!(p.job.mode.name()));
-            msg.insert("target".into(), json!(p.job.target));
-            for (name, read) in TRACED {
-                msg.insert(name.into(), read(tr).map_or(Value::Null, num));
-            }
-            w.message(samples_ch, ns(offset + tr.t), &message(Value::Object(msg)))?;
+            w.message(&samples_ch, ns(offset + tr.t), &SweepSample { run, mode, target, trace: *tr })?;
         }
         let end = traces.last().map_or(p.t + crate::sweep::HOLD, |t| t.t);
-        let msg = json!({
-            "run": k, "mode": p.job.mode.name(), "target": p.job.target, "f_m": num(p.f_m), "v_m": num(p.v_m),
-            "shortening_velocity": num(-p.v_m), "settled": p.settled, "t_settle": p.t, "spread": num(p.spread),
-        });
-        w.message(points_ch, ns(offset + end), &message(msg))?;
+        w.message(&points_ch, ns(offset + end), &SweepPoint { run, point: p.clone() })?;
         // Next run starts one output interval after this one ended.
         offset += end + 1.0 / a.setup.base.output().rate.max(1.0);
     }
@@ -172,20 +174,35 @@ pub fn write_mcap<W: Write>(out: W, a: &Analysis) -> io::Result<W> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::Mode;
+    use sedof_core::problem::quantity::{self, Read};
 
-    /// Every traced quantity is in the table, with the table's unit in its description.
+    /// Every traced quantity is in the table, optional exactly where the table's is.
     #[test]
-    fn the_sweep_samples_describe_their_quantities_from_the_table() {
-        for (name, _) in TRACED {
-            let (p, required) = quantity_prop(name).unwrap();
+    fn the_sweep_samples_take_their_quantities_from_the_table() {
+        for (name, get) in TRACED {
             let q = quantity::find(name).unwrap();
-            assert_eq!(p["description"], format!("{} [{}]", q.doc, q.unit));
-            assert_eq!(required, name != "kappa_eff", "{name}");
+            assert_eq!(matches!(get, Get::Opt(_)), matches!(q.read, Read::Opt(_)), "{name}");
         }
+        let fields = sample_fields().unwrap();
+        assert_eq!(fields.len(), 3 + TRACED.len());
         let tr =
             Trace { t: 1.0, l_m: 2.0, l_se: 3.0, l_ae: 4.0, v_m: 5.0, v_se: 6.0, f_m: 7.0, f_ae: 8.0, kappa_eff: None };
-        let got: Vec<Option<f64>> = TRACED.iter().map(|(_, r)| r(&tr)).collect();
+        let s = SweepSample { run: 0, mode: "isotonic", target: 0.0, trace: tr };
+        let got: Vec<Option<f64>> = TRACED
+            .iter()
+            .map(|(_, g)| match g {
+                Get::Num(g) => Some(g(&s)),
+                Get::Opt(g) => g(&s),
+                _ => unreachable!(),
+            })
+            .collect();
         let want: Vec<Option<f64>> = (1..=8).map(|k| Some(f64::from(k))).chain([None]).collect();
         assert_eq!(got, want);
+    }
+
+    #[test]
+    fn mode_names_match_the_sweep() {
+        assert_eq!([Mode::Isotonic, Mode::Isovelocity, Mode::Inertial].map(Mode::name), MODES);
     }
 }

@@ -6,7 +6,7 @@ use sedof_core::problem::quantity::{Quantity, Read};
 use sedof_core::problem::Sample;
 
 /// How a field's value is read and typed.
-pub(crate) enum Get<T> {
+pub enum Get<T> {
     /// Always a finite number.
     Num(fn(&T) -> f64),
     /// A number, left out of the message where undefined.
@@ -32,7 +32,7 @@ impl<T> Clone for Get<T> {
 }
 
 /// One property of a channel's messages.
-pub(crate) struct Field<T> {
+pub struct Field<T> {
     pub(crate) name: &'static str,
     pub(crate) unit: &'static str,
     pub(crate) doc: &'static str,
@@ -56,7 +56,21 @@ impl Field<Sample> {
     }
 }
 
-/// A field (for the field lists of the step and event channels).
+impl<T> Field<T> {
+    /// A field `name` (a plain identifier) in `unit` (`1` if dimensionless), described by
+    /// `doc` (without the unit), read by `get`.
+    pub const fn new(name: &'static str, unit: &'static str, doc: &'static str, get: Get<T>) -> Self {
+        Field { name, unit, doc, get }
+    }
+
+    /// The field of sample quantity `name` of the quantity table (its unit and
+    /// description), read from a `T` by `get`; `None` if the table has no such quantity.
+    pub fn quantity(name: &str, get: Get<T>) -> Option<Self> {
+        sedof_core::problem::quantity::find(name).map(|q| Field { name: q.name, unit: q.unit, doc: q.doc, get })
+    }
+}
+
+/// A field (short for [`Field::new`] in the field lists of the step and event channels).
 pub(crate) const fn f<T>(name: &'static str, unit: &'static str, doc: &'static str, get: Get<T>) -> Field<T> {
-    Field { name, unit, doc, get }
+    Field::new(name, unit, doc, get)
 }

@@ -48,7 +48,7 @@ mod field;
 mod file;
 pub mod inspect;
 mod json;
-mod json_file;
+mod message_file;
 mod meta;
 mod options;
 mod pipe;
@@ -58,7 +58,8 @@ mod record;
 mod writer;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
-pub use json_file::{JsonChannel, JsonMcap};
+pub use field::{Field, Get};
+pub use message_file::{MessageChannel, MessageFile};
 pub(crate) use meta::RunInfo;
 pub use options::{Compression, Encoding, McapOptions, ScenarioFile};
 

@@ -1,6 +1,6 @@
 //! The interface between the MCAP sinks and the code that frames a file: a writer of
 //! MCAP records. The run sink ([`super::McapSink`], through its pipeline) and the small
-//! JSON files ([`super::JsonMcap`], the sweep of `sedof hill`) see the file only through
+//! files of [`super::MessageFile`] (the sweep of `sedof hill`) see the file only through
 //! [`RecordWriter`], so another implementation (say, one on the `foxglove` crate's
 //! writer) can replace the hand-framed [`super::file::FileWriter`] by changing the one
 //! alias in [`super::chosen`], without the sinks knowing.

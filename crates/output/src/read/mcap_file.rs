@@ -96,7 +96,19 @@ fn rank(name: &str) -> usize {
     QUANTITIES.iter().position(|q| q.name == name).unwrap_or(usize::MAX)
 }
 
-pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<RunTable, ReadError> {
+/// Every sedof message of a file, decoded, by topic and in log-time order, with what the
+/// sampled channels say about themselves.
+struct Contents {
+    by_topic: BTreeMap<String, Vec<Msg>>,
+    /// Fields (name, text?) of each sampled channel.
+    schemas: BTreeMap<String, Vec<(String, bool)>>,
+    /// Units by field name, from the sampled channels.
+    units: BTreeMap<String, String>,
+    /// Message encoding of the sampled channels, if the file has any.
+    encoding: Option<String>,
+}
+
+fn contents(path: &Path, bytes: &[u8]) -> Result<Contents, ReadError> {
     let bad = |reason: String| ReadError::invalid(path, reason);
     let mut decoders: HashMap<u16, Option<Decoder>> = HashMap::new();
     let mut by_topic: BTreeMap<String, Vec<Msg>> = BTreeMap::new();
@@ -125,27 +137,41 @@ pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<RunTable, ReadError> {
         let fields = d.decode(&m.data).map_err(|e| bad(format!("message {n} of {}: {e}", ch.topic)))?;
         by_topic.entry(ch.topic.clone()).or_default().push(Msg { log_time: m.log_time, fields });
     }
-    let Some(encoding) = encoding else {
-        return Err(bad(format!("no sampled sedof channel ({}) in the file", SAMPLED_TOPICS.join(", "))));
-    };
     for msgs in by_topic.values_mut() {
         msgs.sort_by_key(|m| m.log_time);
     }
+    Ok(Contents { by_topic, schemas, units, encoding })
+}
+
+fn records(msgs: &[Msg]) -> Vec<Record> {
+    msgs.iter()
+        .map(|m| Record {
+            log_time: m.log_time,
+            fields: m.fields.iter().map(|(n, v)| (n.clone(), v.to_json())).collect::<Map<_, _>>(),
+        })
+        .collect()
+}
+
+/// Every message of every sedof channel (`sedof.*` schemas) of any MCAP file sedof wrote
+/// (a run, or the sweep of `sedof hill`), by topic, in log-time order.
+pub(crate) fn messages(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, Vec<Record>>, ReadError> {
+    let c = contents(path, bytes)?;
+    Ok(c.by_topic.iter().map(|(t, msgs)| (t.clone(), records(msgs))).collect())
+}
+
+pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<RunTable, ReadError> {
+    let bad = |reason: String| ReadError::invalid(path, reason);
+    let Contents { by_topic, schemas, units, encoding } = contents(path, bytes)?;
+
+    let Some(encoding) = encoding else {
+        return Err(bad(format!("no sampled sedof channel ({}) in the file", SAMPLED_TOPICS.join(", "))));
+    };
 
     let (columns, texts) = join_sampled(&by_topic, &schemas, &units).map_err(bad)?;
     let channels = by_topic
         .iter()
         .filter(|(t, _)| !SAMPLED_TOPICS.contains(&t.as_str()))
-        .map(|(t, msgs)| {
-            let records = msgs
-                .iter()
-                .map(|m| Record {
-                    log_time: m.log_time,
-                    fields: m.fields.iter().map(|(n, v)| (n.clone(), v.to_json())).collect::<Map<_, _>>(),
-                })
-                .collect();
-            (t.clone(), records)
-        })
+        .map(|(t, msgs)| (t.clone(), records(msgs)))
         .collect();
     let metadata = inspect(path).map_err(|e| bad(format!("its metadata: {e}")))?.metadata.into_iter().collect();
     Ok(RunTable { source: Source::Mcap { encoding }, columns, texts, channels, metadata })

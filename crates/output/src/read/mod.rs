@@ -17,5 +17,5 @@ mod table;
 mod wire;
 
 pub use error::ReadError;
-pub use read_run::read_run;
+pub use read_run::{read_messages, read_run};
 pub use table::{Column, Record, RunTable, Source};
