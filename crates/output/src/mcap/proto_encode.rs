@@ -49,32 +49,41 @@ impl<T: 'static> ProtoEncoder<T> {
         ProtoEncoder { fields, keys }
     }
 
-    /// Appends the message for `v` to `out`.
+    /// Appends the message for `v` to `out`. Keys and numbers are written as fixed-size
+    /// pieces (a key is one or two bytes for the field numbers used here), which the
+    /// compiler turns into single stores instead of calls to `memcpy`.
+    #[inline]
     pub fn encode(&self, out: &mut Vec<u8>, v: &T) {
+        out.reserve(self.fields.len() * 11);
         for (fd, (k, n)) in self.fields.iter().zip(&self.keys) {
-            let key = &k[..*n as usize];
+            let key = |out: &mut Vec<u8>| {
+                out.push(k[0]);
+                if *n > 1 {
+                    out.extend_from_slice(&k[1..*n as usize]);
+                }
+            };
             match &fd.get {
                 Get::Num(g) => {
-                    out.extend_from_slice(key);
+                    key(out);
                     out.extend_from_slice(&g(v).to_le_bytes());
                 }
                 Get::Opt(g) => {
                     if let Some(x) = g(v) {
-                        out.extend_from_slice(key);
+                        key(out);
                         out.extend_from_slice(&x.to_le_bytes());
                     }
                 }
                 Get::Int(g) => {
-                    out.extend_from_slice(key);
+                    key(out);
                     varint(out, g(v));
                 }
                 Get::Bool(g) => {
-                    out.extend_from_slice(key);
+                    key(out);
                     out.push(u8::from(g(v)));
                 }
                 Get::Str(g, _) => {
                     let s = g(v);
-                    out.extend_from_slice(key);
+                    key(out);
                     varint(out, s.len() as u64);
                     out.extend_from_slice(s.as_bytes());
                 }
