@@ -60,8 +60,11 @@ fn sedof_replay(problem: &Problem, recorded: &VecSink, path: &Path) -> u64 {
 /// One channel of the file: topic, message encoding, schema name, encoding and bytes.
 type ChannelInfo = (String, String, String, String, Vec<u8>);
 
-/// Every message of an MCAP file: its channels, and (channel id, log time, bytes).
-fn messages_of(path: &Path) -> (BTreeMap<u16, ChannelInfo>, Vec<(u16, u64, Vec<u8>)>) {
+/// One message: channel id, log time, bytes.
+type Message = (u16, u64, Vec<u8>);
+
+/// Every message of an MCAP file, and its channels.
+fn messages_of(path: &Path) -> (BTreeMap<u16, ChannelInfo>, Vec<Message>) {
     let bytes = std::fs::read(path).unwrap();
     let mut channels = BTreeMap::new();
     let mut out = Vec::new();
@@ -78,7 +81,7 @@ fn messages_of(path: &Path) -> (BTreeMap<u16, ChannelInfo>, Vec<(u16, u64, Vec<u
 }
 
 /// The encoded messages logged through the foxglove crate's MCAP writer into `path`.
-fn foxglove_write(channels: &BTreeMap<u16, ChannelInfo>, msgs: &[(u16, u64, Vec<u8>)], path: &Path) -> u64 {
+fn foxglove_write(channels: &BTreeMap<u16, ChannelInfo>, msgs: &[Message], path: &Path) -> u64 {
     let _ = std::fs::remove_file(path);
     let ctx = foxglove::Context::new();
     let writer = ctx.mcap_writer().create_new_buffered_file(path).unwrap();
