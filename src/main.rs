@@ -45,6 +45,11 @@ enum Command {
         after_help = "Examples:\n  sedof inspect quick-release.mcap\n  sedof inspect quick-release.mcap --json\n\nExit codes:\n  0    done\n  2    the file is missing, not an MCAP file, or damaged"
     )]
     Inspect(cli::inspect::InspectArgs),
+    /// Draw quantities of a run file (MCAP or CSV) into one SVG: a quick look without Foxglove.
+    #[command(
+        after_help = "Examples:\n  sedof plot qr.mcap --y f_m,f_se\n  sedof plot qr.csv --y l_se --x t -o l_se.svg\n  sedof plot qr.mcap --y f_m --x v_m -o - > fv.svg\n\nWithout -o the SVG goes beside FILE with the extension .svg (qr.mcap gives qr.svg).\n\nExit codes:\n  0    done\n  1    the SVG could not be written\n  2    the file is missing or not a sedof run file, or a name is not one of its quantities"
+    )]
+    Plot(cli::plot::PlotArgs),
     /// Recompute the seed paper's Figs. 2-5 (CSV + SVG) and print its numbers beside the tool's.
     #[command(
         after_help = "Examples:\n  sedof paper fig5 -o figures\n  sedof paper all -o docs/paper\n\nExit codes:\n  0    done\n  1    a file could not be written\n  2    invalid figure name or -o is not a folder\n  3    a time-domain run of fig2 failed"
@@ -115,6 +120,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cli::fit::run(args, cancel),
         Command::Paper(args) => cli::paper::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
+        Command::Plot(args) => cli::plot::run(args),
         Command::Scenarios(args) => cli::scenarios::run(args),
         Command::Schema => {
             println!(

@@ -12,7 +12,16 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-const TOPICS: [&str; 6] = ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol", "/solver/step", "/events"];
+const TOPICS: [&str; 8] = [
+    "/muscle/state",
+    "/muscle/forces",
+    "/muscle/energy",
+    "/protocol",
+    "/solver/step",
+    "/events",
+    "/run/info",
+    "/muscle/scene",
+];
 const SAMPLED: [&str; 4] = ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol"];
 
 /// Everything in a file, read with the `mcap` crate.
@@ -88,6 +97,15 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
         let s = c.schema.as_ref().expect("every channel has a schema");
         assert_eq!(s.encoding, "jsonschema");
         let schema: Value = serde_json::from_slice(&s.data).expect("schema is JSON");
+        if c.topic == "/muscle/scene" {
+            // Foxglove's published schema (nested objects and lists), not one of sedof's.
+            assert_eq!(
+                (s.name.as_str(), schema["title"].as_str()),
+                ("foxglove.SceneUpdate", Some("foxglove.SceneUpdate"))
+            );
+            validators.insert(c.topic.clone(), jsonschema::validator_for(&schema).expect("schema compiles"));
+            continue;
+        }
         let props = schema["properties"].as_object().unwrap();
         assert!(!props.is_empty());
         for (k, p) in props {
@@ -107,9 +125,11 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
             .unwrap();
     let mut plotted = 0;
     for (id, panel) in layout["configById"].as_object().unwrap() {
-        let paths: Vec<&str> = match panel["paths"].as_array() {
-            Some(ps) => ps.iter().map(|p| p["value"].as_str().unwrap()).collect(),
-            None => vec![panel["topicPath"].as_str().unwrap()],
+        // (The 3D panel names its topics in its own settings; tests/layouts.rs checks all.)
+        let paths: Vec<&str> = match (panel["paths"].as_array(), panel["topicPath"].as_str()) {
+            (Some(ps), _) => ps.iter().map(|p| p["value"].as_str().unwrap()).collect(),
+            (None, Some(t)) => vec![t],
+            (None, None) => continue,
         };
         for p in paths {
             let (topic, field) = p.split_once('.').unwrap_or((p, ""));
@@ -155,7 +175,14 @@ fn round_trip_channels_schemas_counts_times_metadata_and_attachment() {
         for (k, (log, publish, seq, m)) in msgs.iter().enumerate() {
             assert_eq!(log, publish, "{topic}");
             assert_eq!(*seq as usize, k, "{topic}");
-            let t = m["t"].as_f64().unwrap();
+            // The scene's time is its entity's time stamp, `{sec, nsec}` from 0.
+            let t = match m["t"].as_f64() {
+                Some(t) => t,
+                None => {
+                    let ts = &m["entities"][0]["timestamp"];
+                    ts["sec"].as_f64().unwrap() + ts["nsec"].as_f64().unwrap() * 1e-9
+                }
+            };
             assert_eq!(*log, (t * 1e9).round() as u64, "{topic} at {t}");
             if SAMPLED.contains(&topic.as_str()) {
                 let grid = k as f64 / sc.output().rate;
@@ -435,7 +462,7 @@ fn every_crc_index_offset_and_statistic_checks_out() {
 
         let st = r.summary.stats.as_ref().expect("statistics record");
         assert_eq!(st.message_count as usize, total, "{kind}");
-        assert_eq!((st.schema_count, st.channel_count), (6, 6), "{kind}");
+        assert_eq!((st.schema_count, st.channel_count), (8, 8), "{kind}");
         assert_eq!((st.metadata_count, st.attachment_count, st.chunk_count as usize), (3, 1, chunks), "{kind}");
         let times = r.messages.values().flatten().map(|m| m.0);
         let (lo, hi) = times.fold((u64::MAX, 0), |(lo, hi), t| (lo.min(t), hi.max(t)));
@@ -568,7 +595,7 @@ fn inspect_reports_channels_counts_times_metadata_and_attachments() {
     let j = json(&o);
     let r = read(&out);
     let chans = j["channels"].as_array().unwrap();
-    assert_eq!(chans.len(), 6);
+    assert_eq!(chans.len(), 8);
     for c in chans {
         let topic = c["topic"].as_str().unwrap();
         assert_eq!(c["messages"].as_u64().unwrap(), r.messages[topic].len() as u64, "{topic}");
@@ -674,14 +701,16 @@ fn protobuf_is_the_default_with_the_same_channels_and_counts_as_json() {
             })
             .collect::<std::collections::BTreeSet<_>>()
     };
-    assert_eq!(listing(&a).len(), 6);
+    assert_eq!(listing(&a).len(), 8);
     assert_eq!(listing(&a), listing(&b));
     for c in a.channels.values() {
         assert_eq!(
             (c.message_encoding.as_str(), c.schema.as_ref().unwrap().encoding.as_str()),
             ("protobuf", "protobuf")
         );
-        assert!(c.metadata["units"].starts_with("{\"t\":\"s\""), "{}", c.topic);
+        if c.topic != "/muscle/scene" {
+            assert!(c.metadata["units"].starts_with("{\"t\":\"s\""), "{}", c.topic);
+        }
     }
     assert!(std::fs::metadata(&pb).unwrap().len() < std::fs::metadata(&js).unwrap().len());
     let o = sedof(dir.path(), &["inspect", pb.to_str().unwrap()]);

@@ -7,6 +7,7 @@ pub mod hill;
 pub mod inspect;
 pub mod load;
 pub mod paper;
+pub mod plot;
 pub mod progress;
 pub mod run;
 pub mod scenarios;

@@ -154,6 +154,11 @@ fn every_protobuf_number_equals_the_csv_bit_for_bit() {
             assert_eq!(c.message_encoding, "protobuf");
             let s = c.schema.as_ref().unwrap();
             assert_eq!(s.encoding, "protobuf");
+            if c.topic == "/muscle/scene" {
+                // Foxglove's own schema (the foxglove crate's descriptor; tested there).
+                assert_eq!(s.name, "foxglove.SceneUpdate");
+                continue;
+            }
             let (name, fields) = descriptor(&s.data);
             assert_eq!(name, s.name);
             // Units: one per field in the metadata, and in every field's comment.
@@ -168,7 +173,7 @@ fn every_protobuf_number_equals_the_csv_bit_for_bit() {
         let mut decoded: BTreeMap<String, Vec<BTreeMap<String, Wire>>> = BTreeMap::new();
         for m in mcap::MessageStream::new(&bytes).unwrap() {
             let m = m.unwrap();
-            let fields = &schemas[&m.channel.topic];
+            let Some(fields) = schemas.get(&m.channel.topic) else { continue };
             let msg = parse(&m.data).into_iter().map(|(n, v)| (fields[&n].name.clone(), v)).collect();
             decoded.entry(m.channel.topic.clone()).or_default().push(msg);
         }

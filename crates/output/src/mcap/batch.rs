@@ -10,24 +10,29 @@ use super::chunk::{ChunkBuf, SLOTS};
 use super::encode::Encoders;
 use super::options::Encoding;
 use super::record::MESSAGE_HEAD;
+use super::run_info::Info;
+use super::scene::Frame;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::{Event, Sample};
 
-/// Estimated encoded bytes of one output sample (four messages), of a step and of an
-/// event. JSON: a sample measured about 1.0-1.1 KiB on the shipped scenarios. Protobuf:
-/// 9 or 10 bytes per number (key and 8 bytes), about 430 bytes a sample.
+/// Estimated encoded bytes of one output sample (four messages), of a step, of an
+/// event and of a scene message (`/run/info` is one message and not counted). JSON: a
+/// sample measured about 1.0-1.1 KiB on the shipped scenarios, a scene 2.3 KiB.
+/// Protobuf: 9 or 10 bytes per number (key and 8 bytes), about 430 bytes a sample; a
+/// scene about 900 bytes.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Sizes {
     sample: usize,
     step: usize,
     event: usize,
+    scene: usize,
 }
 
 impl Sizes {
     pub fn of(encoding: Encoding) -> Self {
         match encoding {
-            Encoding::Json => Sizes { sample: 1024, step: 128, event: 192 },
-            Encoding::Protobuf => Sizes { sample: 432, step: 40, event: 80 },
+            Encoding::Json => Sizes { sample: 1024, step: 128, event: 192, scene: 2304 },
+            Encoding::Protobuf => Sizes { sample: 432, step: 40, event: 80, scene: 896 },
         }
     }
 }
@@ -41,6 +46,10 @@ pub(crate) enum Item {
     Sample(Sample),
     Step(StepRecord),
     Event(Event),
+    /// The `/run/info` message (once, first).
+    Info(Box<Info>),
+    /// A `/muscle/scene` message.
+    Scene(Frame),
 }
 
 /// The items of one chunk.
@@ -61,10 +70,12 @@ impl Batch {
             Item::Sample(_) => self.counts[..4].iter_mut().for_each(|c| *c += 1),
             Item::Step(_) => self.counts[4] += 1,
             Item::Event(_) => self.counts[5] += 1,
+            Item::Info(_) => self.counts[6] += 1,
+            Item::Scene(_) => self.counts[7] += 1,
         }
         self.items.push(item);
-        let [samples, .., steps, events] = self.counts.map(|n| n as usize);
-        samples * sizes.sample + steps * sizes.step + events * sizes.event >= chunk_size
+        let [samples, .., steps, events, _, scenes] = self.counts.map(|n| n as usize);
+        samples * sizes.sample + steps * sizes.step + events * sizes.event + scenes * sizes.scene >= chunk_size
     }
 
     /// Sequence numbers of the batch after this one.
@@ -102,6 +113,8 @@ impl Batch {
                 }
                 Item::Step(st) => put(chunk, 4, st.t, &mut |out| enc.step(out, st)),
                 Item::Event(e) => put(chunk, 5, e.t, &mut |out| enc.event(out, e)),
+                Item::Info(i) => put(chunk, 6, 0.0, &mut |out| enc.info(out, i)),
+                Item::Scene(f) => put(chunk, 7, f.t, &mut |out| enc.scene(out, f)),
             }
         }
         (chunk.records.len() - MESSAGE_HEAD * chunk.messages as usize) as u64

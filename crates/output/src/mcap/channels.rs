@@ -15,6 +15,8 @@ use sedof_core::problem::{Event, EventKind, Sample};
 
 use super::options::Encoding;
 use super::proto_schema;
+use super::run_info::INFO;
+use super::{scene, scene_json};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 
@@ -71,9 +73,18 @@ pub(crate) fn schema<T>(title: &str, description: &str, fields: &[Field<T>]) -> 
     })
 }
 
-/// Topic names, in the order the channels are created.
-pub const TOPICS: [&str; 6] =
-    ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol", "/solver/step", "/events"];
+/// Topic names, in the order the channels are created: the six data channels, then
+/// `/run/info` ([`super::run_info`]) and `/muscle/scene` ([`super::scene`]).
+pub const TOPICS: [&str; 8] = [
+    "/muscle/state",
+    "/muscle/forces",
+    "/muscle/energy",
+    "/protocol",
+    "/solver/step",
+    "/events",
+    "/run/info",
+    "/muscle/scene",
+];
 
 /// Topics with one message per output grid point.
 pub const SAMPLED_TOPICS: [&str; 4] = ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol"];
@@ -124,6 +135,13 @@ pub(crate) const SAMPLED: [(Channel, Spec); 4] = [
 /// The step channel.
 pub(crate) const STEP_SPEC: Spec =
     Spec { topic: "/solver/step", schema_name: "sedof.SolverStep", description: "One accepted integrator step" };
+
+/// The run's description, one message at `t = 0`.
+pub(crate) const INFO_SPEC: Spec = Spec {
+    topic: "/run/info",
+    schema_name: "sedof.RunInfo",
+    description: "The scenario, the model's closed forms (the model metadata) and the run's settings, at t = 0",
+};
 
 /// The event channel.
 pub(crate) const EVENT_SPEC: Spec = Spec {
@@ -195,7 +213,20 @@ pub(crate) fn schemas(encoding: Encoding) -> Vec<Written> {
     let mut out: Vec<_> = SAMPLED.iter().map(|(c, sp)| Written::of(sp, &sampled_fields(*c), encoding)).collect();
     out.push(Written::of(&STEP_SPEC, STEP, encoding));
     out.push(Written::of(&EVENT_SPEC, EVENT, encoding));
+    out.push(Written::of(&INFO_SPEC, INFO, encoding));
+    out.push(scene_channel(encoding));
     out
+}
+
+/// `/muscle/scene`: Foxglove's `foxglove.SceneUpdate` in `encoding` (the `foxglove`
+/// crate's descriptor, or the published JSON Schema); no channel metadata (the schema is
+/// Foxglove's, its units are metres).
+fn scene_channel(encoding: Encoding) -> Written {
+    let schema = match encoding {
+        Encoding::Protobuf => scene::protobuf_schema().1,
+        Encoding::Json => scene_json::schema(),
+    };
+    Written { topic: scene::TOPIC, schema_name: "foxglove.SceneUpdate", schema, metadata: BTreeMap::new() }
 }
 
 /// `Method::name` of every method (a test keeps this in step with `Method::ALL`).

@@ -11,8 +11,8 @@ use super::record;
 use super::Compression;
 use std::io::{self, Write};
 
-/// Channel slots of a file (the six topics, in channel-id order).
-pub(crate) const SLOTS: usize = 6;
+/// Channel slots of a file (the eight topics, in channel-id order).
+pub(crate) const SLOTS: usize = 8;
 
 /// A chunk's records and message indexes, and once sealed, its compressed bytes.
 #[derive(Debug, Default)]

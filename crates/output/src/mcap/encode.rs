@@ -15,12 +15,15 @@ use super::channels::{self, Field, Get};
 use super::json;
 use super::options::Encoding;
 use super::proto_encode::ProtoEncoders;
+use super::run_info::{Info, INFO};
+use super::scene::{self, Frame};
+use super::scene_json;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::quantity::Channel;
 use sedof_core::problem::{Event, Sample};
 use std::io::Write as _;
 
-/// The six channels' encoders and their number slots (one set per thread that builds
+/// The eight channels' encoders and their number slots (one set per thread that builds
 /// chunks; the slots only save work, they never change the output).
 pub(crate) struct Encoders {
     pub numbers: Numbers,
@@ -30,6 +33,7 @@ pub(crate) struct Encoders {
     pub protocol: Encoder<Sample>,
     pub step: Encoder<StepRecord>,
     pub event: Encoder<Event>,
+    pub info: Encoder<Info>,
     /// The protobuf encoders, in a protobuf file (the JSON ones are then unused).
     proto: Option<ProtoEncoders>,
 }
@@ -45,6 +49,7 @@ impl Encoders {
             protocol: Encoder::new(channels::sampled_fields(Channel::Protocol), &mut n),
             step: Encoder::new(channels::STEP.to_vec(), &mut n),
             event: Encoder::new(channels::EVENT.to_vec(), &mut n),
+            info: Encoder::new(INFO.to_vec(), &mut n),
             numbers: n,
         }
     }
@@ -78,6 +83,22 @@ impl Encoders {
         match &self.proto {
             Some(p) => p.event.encode(out, e),
             None => self.event.encode(&mut self.numbers, out, e),
+        }
+    }
+
+    /// Appends the `/run/info` message.
+    pub fn info(&mut self, out: &mut Vec<u8>, i: &Info) {
+        match &self.proto {
+            Some(p) => p.info.encode(out, i),
+            None => self.info.encode(&mut self.numbers, out, i),
+        }
+    }
+
+    /// Appends a `/muscle/scene` message (Foxglove's `SceneUpdate`).
+    pub fn scene(&mut self, out: &mut Vec<u8>, f: &Frame) {
+        match &self.proto {
+            Some(_) => scene::encode_protobuf(out, f),
+            None => scene_json::encode(out, &scene::update(f)),
         }
     }
 }

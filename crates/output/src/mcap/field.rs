@@ -16,7 +16,7 @@ pub(crate) enum Get<T> {
     /// A boolean.
     Bool(fn(&T) -> bool),
     /// A string, with its allowed values (empty: any).
-    Str(fn(&T) -> &'static str, &'static [&'static str]),
+    Str(fn(&T) -> &str, &'static [&'static str]),
 }
 
 impl<T> Clone for Get<T> {

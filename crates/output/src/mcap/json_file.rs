@@ -160,6 +160,6 @@ mod tests {
             f.channel(&format!("/c{k}"), "C", &schema).unwrap();
         }
         let err = f.channel("/seventh", "C", &schema).unwrap_err().to_string();
-        assert!(err.contains("/seventh") && err.contains("at most 6"), "{err}");
+        assert!(err.contains("/seventh") && err.contains(&format!("at most {SLOTS}")), "{err}");
     }
 }

@@ -49,6 +49,22 @@ impl Rec {
     }
 }
 
+/// Where the `model` record's equations come from (its `equations` entry, also a field of
+/// `/run/info`).
+pub(crate) const MODEL_EQUATIONS: &str =
+    "hill_a: Eq. 13, hill_b: Eq. 14, v_max = l_M,max: Eq. 15, all at f_m0 = F_AE,max; \
+     kappa is the gearing ratio (Eq. 8), 0 for the equilibrium closure, whose steady states \
+     have dl_SE/dt = 0; c_h0: Eq. 22";
+
+/// Where `c_h0` came from (the `model` record's `c_h0_source`).
+pub(crate) fn c_h0_source(given: bool) -> &'static str {
+    if given {
+        "scenario"
+    } else {
+        "default A_rel^2 of the closure's curvature parameter (Eqs. 23-25)"
+    }
+}
+
 /// `scenario` and `model`, written when the run begins.
 pub(crate) fn start_records(run: &RunHeader) -> [Metadata; 2] {
     let mut r = Rec::new();
@@ -77,13 +93,8 @@ pub(crate) fn start_records(run: &RunHeader) -> [Metadata; 2] {
         .n("hill_a_rel", c.hill_a_rel)
         .n("v_max", c.v_max)
         .n("c_h0", c.c_h0)
-        .s("c_h0_source", if c.c_h0_given { "scenario" } else { "default A_rel^2 of the closure's curvature parameter (Eqs. 23-25)" })
-        .s(
-            "equations",
-            "hill_a: Eq. 13, hill_b: Eq. 14, v_max = l_M,max: Eq. 15, all at f_m0 = F_AE,max; \
-             kappa is the gearing ratio (Eq. 8), 0 for the equilibrium closure, whose steady states \
-             have dl_SE/dt = 0; c_h0: Eq. 22",
-        )
+        .s("c_h0_source", c_h0_source(c.c_h0_given))
+        .s("equations", MODEL_EQUATIONS)
         .s(
             "units",
             r#"{"kappa":"1","f_ae_max":"N","d_pde_max":"N*s/m","r_pde":"1","f_m0":"N","hill_a":"N","hill_b":"m/s","hill_a_rel":"1","v_max":"m/s","c_h0":"1"}"#,

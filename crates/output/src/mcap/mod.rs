@@ -3,15 +3,19 @@
 //!
 //! Layout of a file:
 //!
-//! * Six channels, in one of two encodings ([`Encoding`]): protobuf (the default;
+//! * Eight channels, in one of two encodings ([`Encoding`]): protobuf (the default;
 //!   schema a `FileDescriptorSet` from [`proto_schema`], field comments and a `units`
 //!   channel metadata entry give the units, messages from [`proto_encode`]) or JSON
 //!   (schema encoding `jsonschema`, draft 2020-12; every property has a description
 //!   ending in its unit in brackets; messages from [`encode`]):
 //!   `/muscle/state`, `/muscle/forces`, `/muscle/energy`, `/protocol` (one message per
 //!   output grid point `t_k = k / rate`, `k = 0..=floor(duration · rate)`),
-//!   `/solver/step` (one per accepted integrator step) and `/events` (one per handled
-//!   discontinuity). `log_time` = `publish_time` = simulation time in ns from 0.
+//!   `/solver/step` (one per accepted integrator step), `/events` (one per handled
+//!   discontinuity), `/run/info` (one message at `t = 0`: the scenario, the `model`
+//!   entries and the run's settings; [`run_info`]) and `/muscle/scene` (Foxglove's
+//!   `foxglove.SceneUpdate`: the elements drawn at their lengths, at most
+//!   [`SCENE_RATE`] messages per second on output sample times; [`scene`]).
+//!   `log_time` = `publish_time` = simulation time in ns from 0.
 //! * Metadata records `scenario` (name, resolved scenario JSON), `model` (the closed-form
 //!   Hill parameters `A`, `B`, `l_M,max` of Eqs. 13-15 at `F_M,0 = F_AE,max`, the closure and
 //!   its `kappa`, `c_h0` of Eqs. 22-25) and `run` (version, solver statistics, status and
@@ -55,12 +59,16 @@ mod pipe;
 mod proto_encode;
 mod proto_schema;
 mod record;
+mod run_info;
+mod scene;
+mod scene_json;
 mod writer;
 
 pub use channels::{jump_unit, SAMPLED_TOPICS, TOPICS};
 pub use json_file::{JsonChannel, JsonMcap};
 pub(crate) use meta::RunInfo;
 pub use options::{Compression, Encoding, McapOptions, ScenarioFile};
+pub use scene::{stride as scene_stride, FRAME as SCENE_FRAME, SCENE_RATE};
 
 use crate::atomic::AtomicFile;
 use crate::destination::Destination;
@@ -68,6 +76,8 @@ use batch::{Batch, Item, Sizes};
 use chosen::Writer;
 use chunk::SLOTS;
 use pipe::Pipe;
+use run_info::Info;
+use scene::Frame;
 use sedof_core::integrate::{Flow, Report, Sink, StepRecord};
 use sedof_core::problem::{Event, RunHeader, Sample};
 #[cfg(test)]
@@ -103,6 +113,20 @@ pub struct McapSink<W: Destination = AtomicFile> {
     payload: u64,
     /// What the destination handed back when the file was kept.
     kept: Option<W::Kept>,
+    /// Which samples `/muscle/scene` draws (known once the run has begun).
+    scene: Option<SceneSampling>,
+}
+
+/// How `/muscle/scene` samples the run: every `stride`-th output sample.
+#[derive(Debug, Clone, Copy)]
+struct SceneSampling {
+    stride: u64,
+    /// Draw the mass (an inertial protocol).
+    mass: bool,
+    /// Drawing width, from the first sample.
+    width: Option<f64>,
+    /// Output samples seen so far.
+    seen: u64,
 }
 
 impl<W: Destination> fmt::Debug for McapSink<W> {
@@ -149,6 +173,7 @@ impl<W: Destination> McapSink<W> {
             messages: 0,
             payload: 0,
             kept: None,
+            scene: None,
         })
     }
 
@@ -205,8 +230,8 @@ impl<W: Destination> McapSink<W> {
     }
 }
 
-/// The six channels with their schemas in `encoding` (from the quantity table); returns
-/// their ids by slot.
+/// The eight channels with their schemas in `encoding` (from the quantity table, the
+/// `/run/info` fields and Foxglove's scene schema); returns their ids by slot.
 fn add_channels<W: Write>(f: &mut Writer<W>, encoding: Encoding) -> io::Result<[u16; SLOTS]> {
     let mut ids = [0u16; SLOTS];
     for (i, ch) in channels::schemas(encoding).iter().enumerate() {
@@ -237,10 +262,27 @@ impl<W: Destination> Sink for McapSink<W> {
         self.batch = pipe.fresh([0; SLOTS]);
         self.pipe = Some(pipe);
         self.header = Some(run.clone());
+        self.scene = Some(SceneSampling {
+            stride: scene::stride(run.rate),
+            mass: run.protocol == "inertial",
+            width: None,
+            seen: 0,
+        });
+        let _ = self.put(Item::Info(Box::new(Info::of(run))), 1)?;
         Ok(())
     }
     fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
-        self.put(Item::Sample(*s), 4)
+        let flow = self.put(Item::Sample(*s), 4)?;
+        if let Some(sc) = &mut self.scene {
+            let k = sc.seen;
+            sc.seen += 1;
+            if k % sc.stride == 0 {
+                let width = *sc.width.get_or_insert_with(|| Frame::width_for(s));
+                let frame = Frame::of(s, sc.mass, width);
+                return self.put(Item::Scene(frame), 1);
+            }
+        }
+        Ok(flow)
     }
     fn step(&mut self, s: &StepRecord) -> io::Result<Flow> {
         self.put(Item::Step(*s), 1)

@@ -7,6 +7,7 @@
 
 use super::channels;
 use super::field::{Field, Get};
+use super::run_info::{Info, INFO};
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::quantity::Channel;
 use sedof_core::problem::{Event, Sample};
@@ -83,12 +84,13 @@ impl<T: 'static> ProtoEncoder<T> {
     }
 }
 
-/// The protobuf encoders of the six channels (one set per thread that builds chunks).
+/// The protobuf encoders of the sedof channels (the scene has Foxglove's, [`super::scene`]) (one set per thread that builds chunks).
 pub(crate) struct ProtoEncoders {
     /// The sampled channels, in [`Channel::ALL`] order.
     pub sampled: [ProtoEncoder<Sample>; 4],
     pub step: ProtoEncoder<StepRecord>,
     pub event: ProtoEncoder<Event>,
+    pub info: ProtoEncoder<Info>,
 }
 
 impl ProtoEncoders {
@@ -97,6 +99,7 @@ impl ProtoEncoders {
             sampled: Channel::ALL.map(|c| ProtoEncoder::new(channels::sampled_fields(c))),
             step: ProtoEncoder::new(channels::STEP.to_vec()),
             event: ProtoEncoder::new(channels::EVENT.to_vec()),
+            info: ProtoEncoder::new(INFO.to_vec()),
         }
     }
 }
