@@ -264,7 +264,7 @@ fn the_hill_layout_names_real_fields_of_the_sweep_file() {
         sedof(dir.path(), &["hill", scenario.to_str().unwrap(), "--points", "4", "-q", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let file = channels(&out.join("hill.mcap"));
-    let drawn = check_layout("hill-layout.json", &[file.clone()]);
+    let drawn = check_layout("hill-layout.json", std::slice::from_ref(&file));
     assert!(
         drawn.iter().any(|d| d.starts_with("/hill/points")) && drawn.iter().any(|d| d.starts_with("/hill/samples"))
     );

@@ -40,7 +40,8 @@ pub const FRAME: &str = "muscle";
 /// keeps the scene at or below [`SCENE_RATE`] (1 when the output rate is lower).
 pub fn stride(rate: f64) -> u64 {
     let r = rate / SCENE_RATE;
-    if !(r > 1.0) {
+    // Also a NaN rate: one scene message per sample.
+    if r.is_nan() || r <= 1.0 {
         return 1;
     }
     // 10 kHz / 200 Hz is 50, not 51 by a rounding error.
