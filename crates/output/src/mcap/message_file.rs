@@ -77,7 +77,7 @@ impl<W: Write> MessageFile<W> {
     }
 
     /// Adds a channel `topic` whose messages are `T`s with `fields`, under the schema name
-    /// `schema_name` (`package.Message`) described by `description`. At most six channels;
+    /// `schema_name` (`package.Message`) described by `description`. At most eight channels (`SLOTS`);
     /// field names must be plain identifiers (letters, digits, `_`).
     pub fn channel<T: 'static>(
         &mut self,
@@ -257,7 +257,7 @@ mod tests {
             f.channel(&format!("/c{k}"), "sedof.TestC", "c", fields()).unwrap();
         }
         let err = f.channel("/seventh", "sedof.TestC", "c", fields()).unwrap_err().to_string();
-        assert!(err.contains("/seventh") && err.contains("at most 6"), "{err}");
+        assert!(err.contains("/seventh") && err.contains(&format!("at most {SLOTS}")), "{err}");
         let mut f = MessageFile::new(Vec::new(), "test", &McapOptions::default()).unwrap();
         let bad = vec![Field::new("a b", "1", "x", Get::Num(|i: &Item| i.x))];
         let err = f.channel("/bad", "sedof.TestC", "c", bad).unwrap_err().to_string();
