@@ -77,7 +77,19 @@ fn hill_json_and_outputs() {
     }
     let proto = sedof_output::read::read_messages(&proto_file).unwrap();
     let from_json = sedof_output::read::read_messages(&out_json.join("hill.mcap")).unwrap();
-    assert_eq!(proto.keys().collect::<Vec<_>>(), ["/hill/points", "/hill/samples"]);
+    assert_eq!(proto.keys().collect::<Vec<_>>(), ["/hill/curve", "/hill/points", "/hill/samples"]);
+    // The hyperbola for the x-y plot: one message at 0, the settled points by force, and
+    // the closed form at each velocity close to the simulated force.
+    let curve = &proto["/hill/curve"];
+    assert_eq!((curve.len(), curve[0].log_time), (1, 0));
+    let list =
+        |k: &str| -> Vec<f64> { curve[0].fields[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let (v, f, pred) = (list("shortening_velocity"), list("f_m"), list("predicted_f_m"));
+    assert_eq!((v.len(), f.len(), pred.len()), (12, 12, 12));
+    assert!(f.windows(2).all(|w| w[0] <= w[1]) && v.windows(2).all(|w| w[0] >= w[1]), "{f:?} {v:?}");
+    for (fm, p) in f.iter().zip(&pred) {
+        assert!((fm / p - 1.0).abs() < 5e-3, "{fm} vs {p}");
+    }
     assert_eq!(proto, from_json);
     assert_eq!(proto["/hill/points"].len(), 12);
     // The JSON sweep file: every run's samples, one steady point per run on /hill/points,
@@ -108,6 +120,7 @@ fn hill_json_and_outputs() {
                 n_samples += 1;
             }
             "/hill/points" => hill_points.push(v),
+            "/hill/curve" => assert!(v["f_m"].is_array(), "{v}"),
             t => panic!("unexpected topic {t}"),
         }
     }

@@ -12,13 +12,6 @@ use std::path::Path;
 /// Per topic: schema name and each field's unit (empty where the file gives none).
 type Channels = BTreeMap<String, (String, BTreeMap<String, String>)>;
 
-/// Channels the Hill layout draws that the sweep file does not have yet, with the fields
-/// (and units) they are to carry: a `/hill/curve` message at log time 0 with the settled
-/// points as arrays, so the app's x-y plot (which pairs elements of one message) draws the
-/// hyperbola. Checked against the file as soon as the file has the channel.
-const PENDING: &[(&str, &[(&str, &str)])] =
-    &[("/hill/curve", &[("shortening_velocity", "m/s"), ("f_m", "N"), ("predicted_f_m", "N")])];
-
 /// Reads a varint at `*at`.
 fn varint(b: &[u8], at: &mut usize) -> u64 {
     let (mut v, mut shift) = (0u64, 0);
@@ -135,8 +128,6 @@ fn check_layout(name: &str, files: &[Channels]) -> Vec<String> {
     tiled.sort();
     assert_eq!(tiled, panels.keys().cloned().collect::<Vec<_>>(), "{name}: tiling vs panels");
 
-    let pending: BTreeMap<&str, BTreeMap<&str, &str>> =
-        PENDING.iter().map(|(t, fs)| (*t, fs.iter().copied().collect())).collect();
     let mut drawn = Vec::new();
     for (id, cfg) in panels {
         let title = cfg["foxglovePanelTitle"].as_str().unwrap_or_else(|| panic!("{name} {id}: no foxglovePanelTitle"));
@@ -152,11 +143,7 @@ fn check_layout(name: &str, files: &[Channels]) -> Vec<String> {
                     Some((_, fields)) => {
                         fields.get(field).unwrap_or_else(|| panic!("{name} {id}: {value}: no field {field}")).clone()
                     }
-                    None => pending
-                        .get(topic)
-                        .and_then(|f| f.get(field))
-                        .unwrap_or_else(|| panic!("{name} {id}: {value}: no channel {topic} in the file"))
-                        .to_string(),
+                    None => panic!("{name} {id}: {value}: no channel {topic} in the file"),
                 };
                 assert!(!unit.is_empty(), "{name} {id}: {value} has no unit in the file");
                 assert!(

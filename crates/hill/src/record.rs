@@ -12,6 +12,10 @@
 //!   [`sedof_core::problem::quantity::QUANTITIES`]; Fig. 1 and Eq. 8 of the paper).
 //! * `/hill/points`: one message per run, at the run's end: the steady point
 //!   (`f_m`, `v_m`, shortening velocity `-dl_M/dt`, `settled`, settle time, spread).
+//! * `/hill/curve`: one message at log time 0 with the settled points as lists in order
+//!   of force (`shortening_velocity`, `f_m`) and the closed-form force at each velocity
+//!   (`predicted_f_m`, Eq. 9 = Eq. 10 with Eqs. 13-14): Foxglove's x-y plot pairs the
+//!   elements of arrays of one message, not fields of successive messages.
 //! * Metadata `hill`: scenario name, closure, the fitted and predicted `A`, `B`, `F_M,0`
 //!   (Eqs. 10, 13-14).
 //!
@@ -38,6 +42,55 @@ struct SweepSample {
 struct SweepPoint {
     run: u64,
     point: SteadyPoint,
+}
+
+/// The one message of `/hill/curve`: the settled points as lists, in order of force.
+struct SweepCurve {
+    shortening_velocity: Vec<f64>,
+    f_m: Vec<f64>,
+    predicted_f_m: Vec<f64>,
+}
+
+impl SweepCurve {
+    /// The settled points with finite force and velocity, sorted by force, and the
+    /// closure's closed-form force at each velocity (Eq. 9, the hyperbola of Eq. 10 with
+    /// `A`, `B` of Eqs. 13-14).
+    fn of(a: &Analysis) -> Self {
+        let s = &a.setup;
+        let mut pts: Vec<(f64, f64, f64)> = a
+            .points
+            .iter()
+            .filter(|p| p.settled && p.f_m.is_finite() && p.v_m.is_finite())
+            .filter_map(|p| {
+                let predicted = s.predicted.force(p.v_m, s.f_m0).filter(|f| f.is_finite())?;
+                Some((p.f_m, -p.v_m, predicted))
+            })
+            .collect();
+        pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+        SweepCurve {
+            shortening_velocity: pts.iter().map(|p| p.1).collect(),
+            f_m: pts.iter().map(|p| p.0).collect(),
+            predicted_f_m: pts.iter().map(|p| p.2).collect(),
+        }
+    }
+}
+
+fn curve_fields() -> Vec<Field<SweepCurve>> {
+    vec![
+        Field::new(
+            "shortening_velocity",
+            "m/s",
+            "Steady shortening velocity -dl_M/dt of each settled run, in order of force",
+            Get::Nums(|c| &c.shortening_velocity),
+        ),
+        Field::new("f_m", "N", "Steady muscle force of each settled run, in order of force", Get::Nums(|c| &c.f_m)),
+        Field::new(
+            "predicted_f_m",
+            "N",
+            "Closed-form force at that velocity (Eq. 9; Hill's hyperbola, Eq. 10, with A and B of Eqs. 13-14)",
+            Get::Nums(|c| &c.predicted_f_m),
+        ),
+    ]
 }
 
 /// The names of the sweep modes (kept in step with [`Mode::name`] by a test).
@@ -156,6 +209,13 @@ pub fn write_mcap<W: Write>(out: W, a: &Analysis, encoding: Encoding) -> io::Res
         w.channel("/hill/samples", "sedof.HillSample", "One output sample of one sweep run", sample_fields()?)?;
     let points_ch =
         w.channel("/hill/points", "sedof.HillPoint", "The steady point of one sweep run", point_fields())?;
+    let curve_ch = w.channel(
+        "/hill/curve",
+        "sedof.HillCurve",
+        "The settled points as lists at log time 0, for an x-y plot of the hyperbola",
+        curve_fields(),
+    )?;
+    w.message(&curve_ch, 0, &SweepCurve::of(a))?;
     let mut offset = 0.0;
     for (k, p) in a.points.iter().enumerate() {
         let traces = a.traces.get(k).map_or(&[][..], |v| &v[..]);

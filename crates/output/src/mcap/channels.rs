@@ -32,6 +32,7 @@ pub(crate) fn encode<T>(out: &mut Vec<u8>, fields: &[Field<T>], v: &T) {
             Get::Int(g) => o.int(fd.name, g(v)),
             Get::Bool(g) => o.bool(fd.name, g(v)),
             Get::Str(g, _) => o.str(fd.name, g(v)),
+            Get::Nums(g) => o.nums(fd.name, g(v)),
         }
     }
     o.end();
@@ -56,6 +57,7 @@ pub(crate) fn schema<T>(title: &str, description: &str, fields: &[Field<T>]) -> 
             Get::Bool(_) => json!({"type": "boolean", "description": desc}),
             Get::Str(_, []) => json!({"type": "string", "description": desc}),
             Get::Str(_, values) => json!({"type": "string", "enum": values, "description": desc}),
+            Get::Nums(_) => json!({"type": "array", "items": {"type": "number"}, "description": desc}),
         };
         props.insert(fd.name.to_string(), p);
         if !matches!(fd.get, Get::Opt(_)) {

@@ -198,6 +198,10 @@ impl<T: 'static> Encoder<T> {
                     key(out, &mut first);
                     json::string(out, g(v));
                 }
+                Get::Nums(g) => {
+                    key(out, &mut first);
+                    json::nums(out, g(v));
+                }
             }
         }
         out.push(b'}');

@@ -17,6 +17,8 @@ pub enum Get<T> {
     Bool(fn(&T) -> bool),
     /// A string, with its allowed values (empty: any).
     Str(fn(&T) -> &str, &'static [&'static str]),
+    /// A list of finite numbers (protobuf `repeated double`, a JSON array).
+    Nums(fn(&T) -> &[f64]),
 }
 
 impl<T> Clone for Get<T> {
@@ -27,6 +29,7 @@ impl<T> Clone for Get<T> {
             Get::Int(g) => Get::Int(*g),
             Get::Bool(g) => Get::Bool(*g),
             Get::Str(g, v) => Get::Str(*g, v),
+            Get::Nums(g) => Get::Nums(*g),
         }
     }
 }

@@ -62,6 +62,12 @@ impl<'a> Obj<'a> {
         self.out.extend_from_slice(if b { b"true" } else { b"false" });
     }
 
+    /// A list of numbers.
+    pub(crate) fn nums(&mut self, k: &str, xs: &[f64]) {
+        self.key(k);
+        nums(self.out, xs);
+    }
+
     /// A string.
     pub(crate) fn str(&mut self, k: &str, s: &str) {
         self.key(k);
@@ -77,6 +83,19 @@ impl<'a> Obj<'a> {
 /// True for names made only of ASCII letters, digits and `_` (no JSON escaping needed).
 pub(crate) fn plain_key(k: &str) -> bool {
     !k.is_empty() && k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_')
+}
+
+/// Appends `xs` as a JSON array of shortest round-trip numbers (`null` for a non-finite
+/// one, which the field lists never hand over).
+pub(crate) fn nums(out: &mut Vec<u8>, xs: &[f64]) {
+    out.push(b'[');
+    for (i, &x) in xs.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        crate::number::write_f64(out, x);
+    }
+    out.push(b']');
 }
 
 /// Appends `s` as a JSON string literal (RFC 8259 escapes).

@@ -47,6 +47,7 @@ mod batch;
 mod channels;
 mod chosen;
 mod chunk;
+mod descriptor_schema;
 mod encode;
 mod field;
 mod file;

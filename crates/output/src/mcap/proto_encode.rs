@@ -38,7 +38,7 @@ impl<T: 'static> ProtoEncoder<T> {
                 let wire = match fd.get {
                     Get::Num(_) | Get::Opt(_) => 1,
                     Get::Int(_) | Get::Bool(_) => 0,
-                    Get::Str(..) => 2,
+                    Get::Str(..) | Get::Nums(_) => 2,
                 };
                 let mut b = Vec::new();
                 varint(&mut b, ((i as u64 + 1) << 3) | wire);
@@ -87,6 +87,15 @@ impl<T: 'static> ProtoEncoder<T> {
                     key(out);
                     varint(out, s.len() as u64);
                     out.extend_from_slice(s.as_bytes());
+                }
+                Get::Nums(g) => {
+                    // Packed, as proto3 writes a repeated double: one length, then the values.
+                    let xs = g(v);
+                    key(out);
+                    varint(out, 8 * xs.len() as u64);
+                    for x in xs {
+                        out.extend_from_slice(&x.to_le_bytes());
+                    }
                 }
             }
         }

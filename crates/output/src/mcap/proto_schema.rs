@@ -11,6 +11,7 @@
 //!   the same name as in the JSON channels (so message paths such as
 //!   `/muscle/forces.f_m` are the same in both encodings); `json_name` is the name
 //!   itself, not protoc's camel case;
+//! * a list of numbers is a `repeated double` (packed, as proto3 writes it);
 //! * numbers are `double`; a quantity that may be undefined is proto3 `optional double`
 //!   (with its synthetic one-of, as protoc writes it) and is left out of a message where
 //!   undefined, as in JSON; counts are `uint64`, flags `bool`;
@@ -30,6 +31,8 @@ const TYPE_BOOL: u64 = 8;
 const TYPE_STRING: u64 = 9;
 /// `FieldDescriptorProto.Label.LABEL_OPTIONAL` (every proto3 singular field).
 const LABEL_OPTIONAL: u64 = 1;
+/// `LABEL_REPEATED` (a list; proto3 packs a repeated double).
+const LABEL_REPEATED: u64 = 3;
 
 fn varint(out: &mut Vec<u8>, mut v: u64) {
     while v >= 0x80 {
@@ -66,7 +69,7 @@ fn packed(out: &mut Vec<u8>, field: u64, vs: &[u64]) {
 /// The protobuf type of a field.
 fn proto_type<T>(g: &Get<T>) -> u64 {
     match g {
-        Get::Num(_) | Get::Opt(_) => TYPE_DOUBLE,
+        Get::Num(_) | Get::Opt(_) | Get::Nums(_) => TYPE_DOUBLE,
         Get::Int(_) => TYPE_UINT64,
         Get::Bool(_) => TYPE_BOOL,
         Get::Str(..) => TYPE_STRING,
@@ -79,7 +82,7 @@ fn field_descriptor<T>(fd: &Field<T>, number: u64, oneof: Option<u64>) -> Vec<u8
     let mut b = Vec::new();
     bytes_field(&mut b, 1, fd.name.as_bytes());
     int_field(&mut b, 3, number);
-    int_field(&mut b, 4, LABEL_OPTIONAL);
+    int_field(&mut b, 4, if matches!(fd.get, Get::Nums(_)) { LABEL_REPEATED } else { LABEL_OPTIONAL });
     int_field(&mut b, 5, proto_type(&fd.get));
     if let Some(i) = oneof {
         int_field(&mut b, 9, i);

@@ -1,8 +1,8 @@
-//! The JSON form of `/muscle/scene` in a JSON file: Foxglove's published JSON Schema of
-//! `foxglove.SceneUpdate` (from the foxglove-sdk repository, `schemas/jsonschema/`,
-//! MIT-licensed; stored as `crates/output/schemas/foxglove.SceneUpdate.json`) and
-//! messages in the form that schema documents: every property present, time stamps as
-//! `{sec, nsec}`, colors and vectors as objects, empty lists for unused primitives.
+//! The JSON form of `/muscle/scene` in a JSON file: a JSON Schema of
+//! `foxglove.SceneUpdate` generated from the `foxglove` crate's protobuf descriptor of that
+//! type ([`super::descriptor_schema`]), and messages in the JSON form Foxglove reads for its
+//! well-known types: every property present, time stamps as `{sec, nsec}`, enums by
+//! value, colors and vectors as objects, empty lists for unused primitives.
 //!
 //! The `foxglove` crate's serde form is not that form (it writes enums as names where
 //! the schema has integers, and absent messages as `null`), so the messages are built
@@ -11,13 +11,13 @@
 use foxglove::schemas::{Color, CubePrimitive, CylinderPrimitive, Pose, SceneUpdate, TextPrimitive, Vector3};
 use serde_json::{json, Value};
 
-/// The published JSON Schema, as stored.
-const SCHEMA: &str = include_str!("../../schemas/foxglove.SceneUpdate.json");
-
-/// The schema's bytes as written into a file: the published schema, compact.
+/// The schema's bytes as written into a file, generated from the crate's descriptor (a
+/// test checks that it generates; were it ever to fail, the channel would carry an empty
+/// object schema rather than stop the run).
 pub(crate) fn schema() -> Vec<u8> {
-    // The stored file is valid JSON (a test parses it); compact it to save 40% of its size.
-    serde_json::from_str::<Value>(SCHEMA).and_then(|v| serde_json::to_vec(&v)).unwrap_or_else(|_| SCHEMA.into())
+    let (name, set) = super::scene::protobuf_schema();
+    let v = super::descriptor_schema::json_schema(&set, &name).unwrap_or_else(|_| json!({"type": "object"}));
+    serde_json::to_vec(&v).unwrap_or_default()
 }
 
 /// A finite number (JSON has no NaN).
@@ -106,12 +106,18 @@ mod tests {
     use crate::mcap::scene::{update, Frame};
 
     #[test]
-    fn the_stored_schema_is_foxglove_scene_update() {
-        let v: Value = serde_json::from_slice(&schema()).unwrap();
+    fn the_schema_is_generated_from_the_crates_scene_update() {
+        let (name, set) = crate::mcap::scene::protobuf_schema();
+        let v = crate::mcap::descriptor_schema::json_schema(&set, &name).unwrap();
+        assert_eq!(serde_json::to_vec(&v).unwrap(), schema());
         assert_eq!(v["title"], "foxglove.SceneUpdate");
         let entity = &v["properties"]["entities"]["items"];
         assert_eq!(entity["title"], "foxglove.SceneEntity");
-        assert!(schema().len() < SCHEMA.len());
+        assert_eq!(entity["properties"]["timestamp"]["title"], "google.protobuf.Timestamp");
+        assert_eq!(entity["properties"]["cylinders"]["items"]["properties"]["top_scale"]["type"], "number");
+        let line = &entity["properties"]["lines"]["items"]["properties"]["type"];
+        assert_eq!(line["type"], "integer");
+        assert!(line["description"].as_str().unwrap().contains("LINE_STRIP = 0"), "{line}");
     }
 
     /// Every key the schema requires is written, nothing it does not know, and the

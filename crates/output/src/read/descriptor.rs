@@ -21,6 +21,8 @@ pub(crate) struct FieldDesc {
     pub number: u64,
     pub name: String,
     pub ty: u64,
+    /// `LABEL_REPEATED`: a list.
+    pub repeated: bool,
 }
 
 impl FieldDesc {
@@ -41,11 +43,12 @@ fn text(b: &[u8]) -> Result<String, String> {
 }
 
 fn field_desc(b: &[u8]) -> Result<FieldDesc, String> {
-    let mut fd = FieldDesc { number: 0, name: String::new(), ty: 0 };
+    let mut fd = FieldDesc { number: 0, name: String::new(), ty: 0, repeated: false };
     for (n, v) in fields(b)? {
         match (n, v) {
             (1, WireValue::Bytes(s)) => fd.name = text(s)?,
             (3, WireValue::Varint(x)) => fd.number = x,
+            (4, WireValue::Varint(x)) => fd.repeated = x == 3,
             (5, WireValue::Varint(x)) => fd.ty = x,
             _ => {}
         }
@@ -93,6 +96,7 @@ pub(crate) enum Decoded {
     Int(u64),
     Bool(bool),
     Str(String),
+    Nums(Vec<f64>),
 }
 
 impl Decoded {
@@ -103,6 +107,9 @@ impl Decoded {
             Decoded::Int(x) => Value::from(*x),
             Decoded::Bool(b) => Value::Bool(*b),
             Decoded::Str(s) => Value::String(s.clone()),
+            Decoded::Nums(xs) => {
+                Value::Array(xs.iter().map(|x| Number::from_f64(*x).map_or(Value::Null, Value::Number)).collect())
+            }
         }
     }
 }
@@ -115,6 +122,18 @@ impl MessageDesc {
         for (n, v) in fields(msg)? {
             let Some(i) = self.fields.iter().position(|f| f.number == n) else { continue };
             let fd = &self.fields[i];
+            if fd.repeated {
+                let list = found[i].get_or_insert(Decoded::Nums(Vec::new()));
+                let Decoded::Nums(xs) = list else { unreachable!("lists start as Nums") };
+                match (fd.ty, v) {
+                    (TYPE_DOUBLE, WireValue::Bytes(b)) if b.len() % 8 == 0 => {
+                        xs.extend(b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))));
+                    }
+                    (TYPE_DOUBLE, WireValue::Fixed64(b)) => xs.push(f64::from_le_bytes(b)),
+                    (ty, v) => return Err(format!("list field {} (type {ty}) has wire value {v:?}", fd.name)),
+                }
+                continue;
+            }
             found[i] = Some(match (fd.ty, v) {
                 (TYPE_DOUBLE, WireValue::Fixed64(b)) => Decoded::Num(f64::from_le_bytes(b)),
                 (TYPE_UINT64, WireValue::Varint(x)) => Decoded::Int(x),

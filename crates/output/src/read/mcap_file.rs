@@ -65,6 +65,14 @@ fn json_value(raw: &RawValue) -> Result<Decoded, String> {
     Ok(match text {
         "true" => Decoded::Bool(true),
         "false" => Decoded::Bool(false),
+        t if t.starts_with('[') => {
+            let items: Vec<&RawValue> = serde_json::from_str(t).map_err(|e| e.to_string())?;
+            let xs = items
+                .iter()
+                .map(|r| r.get().parse::<f64>().map_err(|_| format!("`{}` in a list is not a number", r.get())))
+                .collect::<Result<_, _>>()?;
+            Decoded::Nums(xs)
+        }
         t if t.starts_with('"') => Decoded::Str(serde_json::from_str(t).map_err(|e| e.to_string())?),
         t => match t.parse::<u64>() {
             Ok(n) => Decoded::Int(n),

@@ -14,7 +14,7 @@ mod error;
 mod mcap_file;
 mod read_run;
 mod table;
-mod wire;
+pub(crate) mod wire;
 
 pub use error::ReadError;
 pub use read_run::{read_messages, read_run};

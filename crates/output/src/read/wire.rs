@@ -29,6 +29,16 @@ pub(crate) fn varint(buf: &mut &[u8]) -> Result<u64, String> {
     Err("a varint is longer than 10 bytes".into())
 }
 
+/// Appends `v` as a varint (for building descriptors in tests).
+#[cfg(test)]
+pub(crate) fn put_varint(out: &mut Vec<u8>, mut v: u64) {
+    while v >= 0x80 {
+        out.push((v as u8) | 0x80);
+        v >>= 7;
+    }
+    out.push(v as u8);
+}
+
 fn take<'a>(buf: &mut &'a [u8], n: usize) -> Result<&'a [u8], String> {
     if buf.len() < n {
         return Err(format!("a field needs {n} bytes but the message has {} left", buf.len()));
