@@ -80,6 +80,11 @@ enum Command {
         after_help = "Examples:\n  sedof scenarios\n  sedof run quick-release --csv qr.csv\n\nA scenario argument that is no file here but names a shipped scenario (quick-release,\nscenarios/quick-release.json, guenther2007/quickrelease-200) loads the compiled-in copy."
     )]
     Scenarios(cli::scenarios::ScenariosArgs),
+    /// Serve a scenario live to Foxglove over WebSocket: stream its run, take its numeric fields as parameters, play/pause/seek.
+    #[command(
+        after_help = "Connect in Foxglove (or Lichtblick): Open connection -> Foxglove WebSocket -> ws://127.0.0.1:8765,\nthen open the Parameters panel to change a scenario field (e.g. muscle.f_ae_max); see docs/foxglove.md.\n\nExamples:\n  sedof serve scenarios/quick-release.json\n  sedof serve quick-release --speed 0.1 --encoding json\n  sedof serve scenarios/isometric-tetanus.json --port 0\n\nExit codes:\n  1    the server could not start (port in use, address not available)\n  2    invalid input (scenario, --set, flags), or a run longer than 1000000 samples\n  130  ended by Ctrl-C (the normal way to stop it)"
+    )]
+    Serve(cli::serve::ServeArgs),
     /// Print the JSON Schema of scenario files.
     #[command(after_help = "Example:\n  sedof schema > scenario.schema.json")]
     Schema,
@@ -116,6 +121,7 @@ fn main() -> ExitCode {
         Command::Paper(args) => cli::paper::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Scenarios(args) => cli::scenarios::run(args),
+        Command::Serve(args) => cli::serve::run(args, cancel),
         Command::Schema => {
             println!(
                 "{}",

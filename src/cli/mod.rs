@@ -10,5 +10,6 @@ pub mod paper;
 pub mod progress;
 pub mod run;
 pub mod scenarios;
+pub mod serve;
 pub mod summary;
 pub mod validate;
