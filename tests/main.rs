@@ -19,3 +19,4 @@ mod paper;
 mod scenarios;
 mod schema;
 mod serial_damping;
+mod serve;

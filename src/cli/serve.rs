@@ -29,7 +29,7 @@ pub struct ServeArgs {
     pub host: String,
     /// Simulation seconds streamed per wall-clock second (0: as fast as possible). The
     /// app's speed control replaces it once the user picks a speed there.
-    #[arg(long, default_value = "1.0", value_name = "X")]
+    #[arg(long, default_value = "1.0", value_name = "X", allow_negative_numbers = true)]
     pub speed: String,
     /// Message encoding of the channels (the same as `sedof run --encoding`).
     #[arg(long, value_enum, default_value_t = EncodingArg::Protobuf, value_name = "KIND")]

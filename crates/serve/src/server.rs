@@ -112,6 +112,7 @@ pub fn serve(
         clock: Arc::new(Mutex::new(Clock::new(opts.speed, now))),
         scenario: Arc::new(Mutex::new(scenario.clone())),
     };
+    shared.clock.lock().unwrap_or_else(PoisonError::into_inner).set_end(rec.end_ns);
     let ctx = Context::new();
     let channels = Channels::new(&ctx, &rec)?;
     let info = HashMap::from([
@@ -306,6 +307,7 @@ impl Engine<'_> {
         self.run += 1;
         self.streams = 0;
         self.cursor = rec.len();
+        self.clock().set_end(rec.end_ns);
         self.rec = rec;
         Ok(())
     }

@@ -54,6 +54,11 @@ impl Clock {
         Some(Duration::from_secs_f64((t_ns - reached) as f64 * 1e-9 / self.speed))
     }
 
+    /// The run now held ends at `end_ns` (seeks stop there).
+    pub fn set_end(&mut self, end_ns: u64) {
+        self.end_ns = end_ns;
+    }
+
     /// Plays a run of `end_ns` from its start.
     pub fn restart(&mut self, end_ns: u64, now: Instant) {
         self.end_ns = end_ns;
