@@ -60,7 +60,7 @@ fn decoder(ch: &mcap::Channel<'_>) -> Result<Option<Decoder>, String> {
 
 /// One JSON value as written by sedof: numbers parsed from their text (exact, and `-0`
 /// keeps its sign), strings, flags.
-fn json_value(raw: &RawValue) -> Result<Decoded, String> {
+pub(super) fn json_value(raw: &RawValue) -> Result<Decoded, String> {
     let text = raw.get();
     Ok(match text {
         "true" => Decoded::Bool(true),

@@ -12,10 +12,12 @@ mod csv_file;
 mod descriptor;
 mod error;
 mod mcap_file;
+mod message;
 mod read_run;
 mod table;
 mod wire;
 
 pub use error::ReadError;
+pub use message::decode_message;
 pub use read_run::{read_messages, read_run};
 pub use table::{Column, Record, RunTable, Source};
