@@ -4,7 +4,7 @@
 mod common;
 
 use base64::Engine as _;
-use common::{file_messages, proto_fields, proto_numbers, run_csv, run_file, scenario, Client, Got, Server};
+use common::{column_of, file_messages, run_csv, run_file, scenario, Client, Got, Server};
 use sedof_output::mcap::{Encoding, TOPICS};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -21,14 +21,6 @@ fn counts(file: &BTreeMap<String, Vec<(u64, Vec<u8>)>>) -> BTreeMap<String, usiz
 fn column(csv: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
     let k = csv.0.iter().position(|n| n == name).unwrap();
     csv.1.iter().map(|r| r[k]).collect()
-}
-
-/// The field `name` of every message of a protobuf topic.
-fn proto_column(c: &Client, got: &BTreeMap<String, Vec<(u64, Vec<u8>)>>, topic: &str, name: &str) -> Vec<f64> {
-    let schema =
-        base64::engine::general_purpose::STANDARD.decode(c.channels[topic]["schema"].as_str().unwrap()).unwrap();
-    let fields = proto_fields(&schema);
-    got[topic].iter().map(|(_, d)| proto_numbers(d, &fields)[name]).collect()
 }
 
 #[tokio::test(flavor = "current_thread")]
@@ -76,32 +68,34 @@ async fn server_info_capabilities_and_the_files_channels_are_advertised() {
 
 #[tokio::test(flavor = "current_thread")]
 async fn a_subscription_receives_the_run_bit_for_bit() {
-    let sc = scenario(0.25);
-    let file = file_messages(&run_file(&sc, Encoding::Protobuf));
-    let csv = run_csv(&sc);
-    let server = Server::start(sc, 0.0, Encoding::Protobuf);
-    let mut c = Client::connect(server.addr).await;
-    c.subscribe(&ALL).await;
-    let (head, got) = c.one_run(&counts(&file)).await;
-    assert_eq!(head["run"], 1);
-    assert_eq!(head["stream"], 1);
-    assert_eq!(head["status"], "completed");
-    assert_eq!(head["samples"], 2501);
-    // Message bytes and log times exactly those of the MCAP file of `sedof run`.
-    for (topic, msgs) in &file {
-        assert_eq!(&got[topic], msgs, "{topic}");
+    for encoding in Encoding::ALL {
+        let sc = scenario(0.25);
+        let file = file_messages(&run_file(&sc, encoding));
+        let csv = run_csv(&sc);
+        let server = Server::start(sc, 0.0, encoding);
+        let mut c = Client::connect(server.addr).await;
+        c.subscribe(&ALL).await;
+        let (head, got) = c.one_run(&counts(&file)).await;
+        assert_eq!(head["run"], 1);
+        assert_eq!(head["stream"], 1);
+        assert_eq!(head["status"], "completed");
+        assert_eq!(head["samples"], 2501);
+        // Message bytes and log times exactly those of the MCAP file of `sedof run`.
+        for (topic, msgs) in &file {
+            assert_eq!(&got[topic], msgs, "{encoding} {topic}");
+        }
+        // And the values, decoded through the advertised channels, are the CSV's to the last bit.
+        for (topic, name) in
+            [("/muscle/forces", "f_m"), ("/muscle/state", "l_ae"), ("/muscle/energy", "w_m"), ("/protocol", "q")]
+        {
+            let ws = column_of(&c, &got, topic, name);
+            let want = column(&csv, name);
+            assert_eq!(ws.len(), want.len());
+            assert!(ws.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "{encoding} {topic} {name}");
+        }
+        let t: Vec<u64> = got["/muscle/forces"].iter().map(|m| m.0).collect();
+        assert_eq!(t[1], 100_000, "log time is simulation time in ns");
     }
-    // And the values, decoded through the advertised descriptor, are the CSV's to the last bit.
-    for (topic, name) in
-        [("/muscle/forces", "f_m"), ("/muscle/state", "l_ae"), ("/muscle/energy", "w_m"), ("/protocol", "q")]
-    {
-        let ws = proto_column(&c, &got, topic, name);
-        let want = column(&csv, name);
-        assert_eq!(ws.len(), want.len());
-        assert!(ws.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "{topic} {name}");
-    }
-    let t: Vec<u64> = got["/muscle/forces"].iter().map(|m| m.0).collect();
-    assert_eq!(t[1], 100_000, "log time is simulation time in ns");
 }
 
 #[tokio::test(flavor = "current_thread")]
@@ -162,9 +156,9 @@ async fn a_parameter_change_yields_a_new_run_that_reflects_it() {
             got.entry(c.subs[&sub].clone()).or_default().push((t, data));
         }
     }
-    let f_m = proto_column(&c, &got, "/muscle/forces", "f_m");
+    let f_m = column_of(&c, &got, "/muscle/forces", "f_m");
     assert!(f_m.iter().zip(column(&want, "f_m")).all(|(a, b)| a.to_bits() == b.to_bits()));
-    let f_ae = proto_column(&c, &got, "/muscle/forces", "f_ae");
+    let f_ae = column_of(&c, &got, "/muscle/forces", "f_ae");
     assert!((f_ae[0] - 40.0).abs() < 1e-9, "isometric start at full activation: F_AE = F_AE,max = 40, got {}", f_ae[0]);
     // The new value is what getParameters says now.
     c.send(json!({"op": "getParameters", "parameterNames": ["muscle.f_ae_max"], "id": "one"})).await;
@@ -288,17 +282,19 @@ async fn pause_seek_and_play_move_through_simulated_time() {
             }
         }
     };
-    // Seek to 0.3 s while playing: messages resume there.
+    // Seek to 0.3 s while playing: messages resume there. (Data and control messages
+    // travel in separate queues: messages sent before the pause may still arrive, and
+    // the seek's first message may come before its answer.)
     c.playback(true, 1.0, Some(300_000_000), "s").await;
     let mut after_seek = Vec::new();
     let mut acked = false;
-    while after_seek.len() < 20 {
+    while after_seek.len() < 20 || !acked {
         match c.recv().await {
             Got::Playback(status, t, did_seek, id) if id == "s" => {
                 assert_eq!((status, t, did_seek), (0, 300_000_000, true));
                 acked = true;
             }
-            Got::Data(sub, t, _) if acked && c.subs[&sub] == "/muscle/forces" => after_seek.push(t),
+            Got::Data(sub, t, _) if c.subs[&sub] == "/muscle/forces" && t > paused_at => after_seek.push(t),
             _ => {}
         }
     }

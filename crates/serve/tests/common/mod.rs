@@ -4,7 +4,6 @@
 #![allow(dead_code)]
 
 use futures_util::{SinkExt, StreamExt};
-use prost::Message as _;
 use sedof_core::scenario::Scenario;
 use sedof_output::mcap::Encoding;
 use serde_json::{json, Value};
@@ -261,48 +260,25 @@ pub fn run_csv(sc: &Scenario) -> (Vec<String>, Vec<Vec<f64>>) {
     (names, rows)
 }
 
-/// Field names by number from a channel's protobuf schema (a `FileDescriptorSet`).
-pub fn proto_fields(schema: &[u8]) -> BTreeMap<u64, String> {
-    let set = prost_types::FileDescriptorSet::decode(schema).unwrap();
-    let msg = &set.file[0].message_type[0];
-    msg.field.iter().map(|f| (f.number() as u64, f.name().to_string())).collect()
-}
-
-fn varint(b: &[u8], i: &mut usize) -> u64 {
-    let mut v = 0u64;
-    let mut shift = 0;
-    loop {
-        let x = b[*i];
-        *i += 1;
-        v |= u64::from(x & 0x7f) << shift;
-        if x < 0x80 {
-            return v;
-        }
-        shift += 7;
-    }
-}
-
-/// The numbers (wire type 1, 64-bit) of a protobuf message, by field name.
-pub fn proto_numbers(data: &[u8], fields: &BTreeMap<u64, String>) -> BTreeMap<String, f64> {
-    let mut out = BTreeMap::new();
-    let mut i = 0;
-    while i < data.len() {
-        let key = varint(data, &mut i);
-        match key & 7 {
-            1 => {
-                let x = f64::from_le_bytes(data[i..i + 8].try_into().unwrap());
-                i += 8;
-                out.insert(fields[&(key >> 3)].clone(), x);
-            }
-            0 => {
-                varint(data, &mut i);
-            }
-            2 => {
-                let n = varint(data, &mut i) as usize;
-                i += n;
-            }
-            w => panic!("wire type {w}"),
-        }
-    }
-    out
+/// The number `name` of each message of `topic`, decoded through the advertised
+/// channel (schema and encoding as the client got them) with the file reader's decoder.
+pub fn column_of(c: &Client, got: &BTreeMap<String, Vec<(u64, Vec<u8>)>>, topic: &str, name: &str) -> Vec<f64> {
+    use base64::Engine as _;
+    let adv = &c.channels[topic];
+    let encoding = adv["encoding"].as_str().unwrap();
+    let text = adv["schema"].as_str().unwrap();
+    // Protobuf schemas come base64-encoded, JSON Schemas as text.
+    let schema = if encoding == "protobuf" {
+        base64::engine::general_purpose::STANDARD.decode(text).unwrap()
+    } else {
+        text.as_bytes().to_vec()
+    };
+    let schema_name = adv["schemaName"].as_str().unwrap();
+    got[topic]
+        .iter()
+        .map(|(_, d)| {
+            let m = sedof_output::read::decode_message(encoding, schema_name, &schema, d).unwrap();
+            m[name].as_f64().unwrap()
+        })
+        .collect()
 }
