@@ -41,8 +41,13 @@ pub const BACKLOG: usize = 1 << 17;
 /// Messages logged between two looks at the mailbox (at `--speed 0`).
 const BURST: usize = 4096;
 
-/// How often the engine looks at the cancel flag and tells clients the time.
+/// How often the engine looks at the cancel flag.
 const TICK: Duration = Duration::from_millis(50);
+
+/// How often clients are told the simulation time while playing. Apps without playback
+/// control (Lichtblick) stamp each message with the last time heard, so this is their
+/// time resolution; the time goes on the SDK's control queue, so not once per message.
+const TIME_TICK: Duration = Duration::from_millis(10);
 
 /// How the server runs.
 #[derive(Debug, Clone)]
@@ -213,7 +218,10 @@ impl Engine<'_> {
         self.cursor = 0;
         self.ended_told = false;
         self.clock().restart(self.rec.end_ns, now);
-        // Clients drop what they hold from the previous stream.
+        // Clients drop what they hold from the previous stream: apps with playback control
+        // on the seek, others (Lichtblick) on the time going back to 0.
+        self.handle.broadcast_time(0);
+        self.last_time = now;
         let mut state = self.clock().state(now);
         state.did_seek = true;
         self.handle.broadcast_playback_state(state);
@@ -250,7 +258,7 @@ impl Engine<'_> {
             n += 1;
         }
         let playing = self.clock().playing();
-        if playing && now.duration_since(self.last_time) >= TICK {
+        if playing && now.duration_since(self.last_time) >= TIME_TICK {
             self.handle.broadcast_time(reached.min(self.rec.end_ns));
             self.last_time = now;
         }
