@@ -218,8 +218,8 @@ impl Engine<'_> {
         self.cursor = 0;
         self.ended_told = false;
         self.clock().restart(self.rec.end_ns, now);
-        // Clients drop what they hold from the previous stream: apps with playback control
-        // on the seek, others (Lichtblick) on the time going back to 0.
+        // Tell clients the stream starts again: apps with playback control get a seek, and
+        // the time goes back to 0 (Lichtblick's player counts that as a seek).
         self.handle.broadcast_time(0);
         self.last_time = now;
         let mut state = self.clock().state(now);
