@@ -22,3 +22,4 @@ mod scenarios;
 mod scene;
 mod schema;
 mod serial_damping;
+mod serve;

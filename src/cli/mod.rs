@@ -11,5 +11,6 @@ pub mod plot;
 pub mod progress;
 pub mod run;
 pub mod scenarios;
+pub mod serve;
 pub mod summary;
 pub mod validate;
