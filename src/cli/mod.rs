@@ -10,5 +10,4 @@ pub mod paper;
 pub mod progress;
 pub mod run;
 pub mod scenarios;
-pub mod summary;
 pub mod validate;

@@ -7,8 +7,8 @@
 //! devices and pipes are written straight through (see `sedof_output::atomic`). A
 //! successful run says what it wrote in one line on stderr (nothing with `-q`).
 
+use super::load;
 use super::progress::Progress;
-use super::{load, summary};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
@@ -271,7 +271,7 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&summary::summary(&scenario, &problem, &report, wall))
+            serde_json::to_string_pretty(&sedof_core::summary::summary(&scenario, &problem, &report, wall))
                 .expect("summary is JSON")
         );
     }

@@ -37,5 +37,6 @@ pub mod laws;
 pub mod model;
 pub mod problem;
 pub mod scenario;
+pub mod summary;
 #[doc(hidden)]
 pub mod test_models;

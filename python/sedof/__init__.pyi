@@ -1,0 +1,108 @@
+"""Type stubs of the sedof package (the native module sedof._sedof); see docs/python.md."""
+
+import os
+from typing import Any, Iterable, Literal, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+PathLike = Union[str, "os.PathLike[str]"]
+ScenarioLike = Union["Scenario", PathLike]
+
+class ScenarioError(ValueError):
+    """The scenario could not be read, checked, edited or set up."""
+
+    problems: list[tuple[str, str, str]]
+    """(path, value, rule) of every problem, in the order `sedof run` lists them."""
+
+class SolverError(RuntimeError):
+    """A run stopped before its duration."""
+
+    kind: str
+    """The core's name of the run error: step_size_underflow, length_collapse,
+    negative_se_length, pushing_force, non_finite_state, hatze_range, step_budget,
+    wall_time_budget, solver_failure."""
+    time: Optional[float]
+    """Simulation time in s at which the run stopped."""
+    partial: "Run"
+    """The run up to the failure (its samples and summary)."""
+    index: int
+    """In run_many only: the position of the failed scenario in the input."""
+
+class Scenario:
+    """A checked scenario (the format `sedof schema` prints)."""
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        """Checks a dict in the scenario format; raises ScenarioError."""
+    @staticmethod
+    def load(path: PathLike) -> "Scenario":
+        """Reads a scenario file, or a shipped scenario by name (`"quick-release"`)."""
+    def set(self, path: str, value: Any) -> "Scenario":
+        """A new checked scenario with the dotted field set (`--set PATH=VALUE`)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved scenario (defaults filled in)."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def duration(self) -> float:
+        """Duration in s."""
+    @property
+    def warnings(self) -> list[str]: ...
+
+class Run:
+    """What one run produced: columns as float64 arrays, summary, events."""
+
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64]:
+        """The column `name` (CSV column names: "t", "f_m", ...), NaN where undefined."""
+    def __contains__(self, name: str) -> bool: ...
+    def __len__(self) -> int:
+        """Number of samples (0 for outputs="summary")."""
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Time in s."""
+    @property
+    def columns(self) -> list[str]: ...
+    @property
+    def units(self) -> list[tuple[str, str]]:
+        """(column, SI unit) pairs in column order."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """What `sedof run --json` prints (for a file read back: its metadata)."""
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Events: kind, t, jump, work, loss."""
+    def to_pandas(self) -> Any:
+        """The columns as a pandas.DataFrame (needs pandas)."""
+    def write_mcap(
+        self,
+        path: PathLike,
+        *,
+        encoding: Literal["protobuf", "json"] = "protobuf",
+        compression: Literal["zstd", "lz4", "none"] = "zstd",
+        record_timing: bool = False,
+    ) -> None:
+        """The MCAP file `sedof run -o` writes, byte for byte."""
+    def write_csv(self, path: PathLike) -> None:
+        """The CSV `sedof run --csv` writes, byte for byte."""
+
+def run(
+    scenario: ScenarioLike,
+    *,
+    outputs: Literal["samples", "summary"] = "samples",
+    rate: Optional[float] = None,
+    method: Optional[str] = None,
+) -> Run:
+    """Runs a scenario; raises ScenarioError, SolverError, KeyboardInterrupt."""
+
+def run_many(
+    scenarios: Iterable[ScenarioLike],
+    *,
+    threads: Optional[int] = None,
+    outputs: Literal["samples", "summary"] = "samples",
+) -> list[Run]:
+    """Runs scenarios in parallel on Rust threads; results in input order."""
+
+def scenarios() -> list[str]:
+    """The names of the scenarios compiled into sedof."""

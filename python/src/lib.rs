@@ -1,0 +1,32 @@
+//! The native module `sedof._sedof` of the Python package (`python/sedof`): the same
+//! Rust functions the command line calls, with numpy arrays and Python exceptions
+//! (`docs/python.md`). Nothing here simulates or formats on its own: scenarios are
+//! checked by `sedof_core::scenario`, runs made by `sedof_core::integrate::run`, files
+//! written by `sedof_output`'s sinks, summaries built by `sedof_core::summary`.
+
+mod api;
+mod bench;
+mod errors;
+mod execute;
+mod json;
+mod pool;
+mod recorder;
+mod run;
+mod scenario;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<run::PyRun>()?;
+    m.add("ScenarioError", py.get_type::<errors::ScenarioErrorPy>())?;
+    m.add("SolverError", py.get_type::<errors::SolverErrorPy>())?;
+    m.add_function(wrap_pyfunction!(api::run, m)?)?;
+    m.add_function(wrap_pyfunction!(api::run_many, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::_core_seconds, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

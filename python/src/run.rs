@@ -1,0 +1,270 @@
+//! `sedof.Run`: what one run produced. Columns are float64 numpy arrays that own the
+//! Rust buffers the run filled (no copy, no per-element Python object), named as the
+//! CSV's columns; the summary is the dict `sedof run --json` prints; the events are the
+//! MCAP `/events` rows. `write_mcap` and `write_csv` replay the recorded run into the
+//! same sinks `sedof run` uses, so the files are the CLI's byte for byte.
+
+use crate::json;
+use crate::recorder::Recorder;
+use crate::scenario::PyScenario;
+use numpy::PyArray1;
+use pyo3::exceptions::{PyImportError, PyKeyError, PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use sedof_core::integrate::Report;
+use sedof_core::problem::quantity::csv_columns;
+use sedof_core::problem::Event;
+use sedof_output::csv::CsvSink;
+use sedof_output::mcap::{Compression, Encoding, McapOptions, McapSink, ScenarioFile};
+use serde_json::Value;
+use std::borrow::Cow;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The recorded run behind a `Run` made by `sedof.run` (absent for one read from a file).
+pub struct Recorded {
+    /// The items in order, for the file sinks.
+    pub recorder: Recorder,
+    /// The run's report.
+    pub report: Report,
+    /// The scenario it ran (its text is the MCAP attachment).
+    pub scenario: PyScenario,
+}
+
+/// One event as a row (the `/events` channel's fields).
+#[derive(Debug, Clone)]
+pub struct EventRow {
+    /// Its kind (`length_step`, `release`, ...).
+    pub kind: Cow<'static, str>,
+    /// Time in s.
+    pub t: f64,
+    /// The jump (unit by kind).
+    pub jump: f64,
+    /// Work done at the event in J.
+    pub work: f64,
+    /// Energy lost at the event in J.
+    pub loss: f64,
+}
+
+impl From<&Event> for EventRow {
+    fn from(e: &Event) -> Self {
+        EventRow { kind: Cow::Borrowed(e.kind.as_str()), t: e.t, jump: e.jump, work: e.work, loss: e.loss }
+    }
+}
+
+/// A run's columns, summary and events.
+#[pyclass(name = "Run", module = "sedof", frozen)]
+pub struct PyRun {
+    names: Vec<Cow<'static, str>>,
+    units: Vec<Cow<'static, str>>,
+    arrays: Vec<Py<PyArray1<f64>>>,
+    summary: Value,
+    summary_py: OnceLock<Py<PyAny>>,
+    events: Vec<EventRow>,
+    kept_samples: bool,
+    len: usize,
+    recorded: Option<Recorded>,
+}
+
+impl PyRun {
+    /// The run `sedof.run` made: its columns go to numpy without a copy.
+    pub fn from_run(py: Python<'_>, mut recorded: Recorded, summary: Value) -> PyRun {
+        let kept = recorded.recorder.keeps_samples();
+        let columns = std::mem::take(&mut recorded.recorder.columns);
+        let len = columns.first().map_or(0, Vec::len);
+        let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c).unbind()).collect();
+        PyRun {
+            names: csv_columns().map(|q| Cow::Borrowed(q.name)).collect(),
+            units: csv_columns().map(|q| Cow::Borrowed(q.unit)).collect(),
+            arrays,
+            summary,
+            summary_py: OnceLock::new(),
+            events: recorded.recorder.events.iter().map(EventRow::from).collect(),
+            kept_samples: kept,
+            len,
+            recorded: Some(recorded),
+        }
+    }
+
+    /// A run read back from a file: its columns, summary and events.
+    pub fn from_columns(
+        py: Python<'_>,
+        columns: Vec<(String, String, Vec<f64>)>,
+        summary: Value,
+        events: Vec<EventRow>,
+    ) -> PyRun {
+        let mut names = Vec::new();
+        let mut units = Vec::new();
+        let mut arrays = Vec::new();
+        let len = columns.first().map_or(0, |c| c.2.len());
+        for (n, u, v) in columns {
+            names.push(Cow::Owned(n));
+            units.push(Cow::Owned(u));
+            arrays.push(PyArray1::from_vec(py, v).unbind());
+        }
+        PyRun {
+            names,
+            units,
+            arrays,
+            summary,
+            summary_py: OnceLock::new(),
+            events,
+            kept_samples: true,
+            len,
+            recorded: None,
+        }
+    }
+
+    fn recorded(&self, what: &str) -> PyResult<&Recorded> {
+        match &self.recorded {
+            Some(r) if r.recorder.keeps_samples() => Ok(r),
+            Some(_) => Err(PyValueError::new_err(format!(
+                "{what}: this run kept no samples (outputs=\"summary\"); run it with outputs=\"samples\""
+            ))),
+            None => Err(PyValueError::new_err(format!(
+                "{what}: this run was read from a file and holds its columns, not the run; run the scenario to write files"
+            ))),
+        }
+    }
+}
+
+#[pymethods]
+impl PyRun {
+    /// The column `name` (`"t"`, `"f_m"`, ...) as a float64 array (NaN where the CSV cell
+    /// is empty).
+    fn __getitem__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !self.kept_samples {
+            return Err(PyKeyError::new_err(format!(
+                "{name}: this run kept no samples (outputs=\"summary\"); run it with outputs=\"samples\""
+            )));
+        }
+        match self.names.iter().position(|n| n == name) {
+            Some(i) => Ok(self.arrays[i].bind(py).clone()),
+            None => Err(PyKeyError::new_err(format!("{name}: no such column; columns: {}", self.columns().join(", ")))),
+        }
+    }
+
+    fn __contains__(&self, name: &str) -> bool {
+        self.kept_samples && self.names.iter().any(|n| n == name)
+    }
+
+    fn __len__(&self) -> usize {
+        if self.kept_samples {
+            self.len
+        } else {
+            0
+        }
+    }
+
+    /// Time in s (the column `"t"`).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.__getitem__(py, "t")
+    }
+
+    /// The column names, in the CSV's order (empty for `outputs="summary"`).
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        if self.kept_samples {
+            self.names.iter().map(|n| n.to_string()).collect()
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Each column's SI unit (`"1"` for dimensionless).
+    #[getter]
+    fn units(&self) -> Vec<(String, String)> {
+        if self.kept_samples {
+            self.names.iter().zip(&self.units).map(|(n, u)| (n.to_string(), u.to_string())).collect()
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// The summary `sedof run --json` prints, as a dict.
+    #[getter]
+    fn summary(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        if let Some(s) = self.summary_py.get() {
+            return Ok(s.clone_ref(py));
+        }
+        let s = json::to_py(py, &self.summary)?.unbind();
+        Ok(self.summary_py.get_or_init(|| s).clone_ref(py))
+    }
+
+    /// The events: dicts with `kind`, `t`, `jump`, `work`, `loss`.
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for e in &self.events {
+            let d = PyDict::new(py);
+            d.set_item("kind", e.kind.as_ref())?;
+            d.set_item("t", e.t)?;
+            d.set_item("jump", e.jump)?;
+            d.set_item("work", e.work)?;
+            d.set_item("loss", e.loss)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The columns as a pandas DataFrame (pandas is imported here, and only here).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = py
+            .import("pandas")
+            .map_err(|e| PyImportError::new_err(format!("Run.to_pandas needs pandas (pip install pandas): {e}")))?;
+        let d = PyDict::new(py);
+        if self.kept_samples {
+            for (n, a) in self.names.iter().zip(&self.arrays) {
+                d.set_item(n, a.bind(py))?;
+            }
+        }
+        pandas.getattr("DataFrame")?.call1((d,))
+    }
+
+    /// Writes the run as `sedof run -o PATH` does (same bytes for the same scenario and
+    /// options). `encoding`: `"protobuf"` (default) or `"json"`; `compression`: `"zstd"`
+    /// (default), `"lz4"` or `"none"`.
+    #[pyo3(signature = (path, *, encoding = "protobuf", compression = "zstd", record_timing = false))]
+    fn write_mcap(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        encoding: &str,
+        compression: &str,
+        record_timing: bool,
+    ) -> PyResult<()> {
+        let r = self.recorded("write_mcap")?;
+        let encoding = Encoding::ALL.into_iter().find(|e| e.name() == encoding).ok_or_else(|| {
+            PyValueError::new_err(format!("encoding = {encoding:?}: must be \"protobuf\" or \"json\""))
+        })?;
+        let compression = Compression::ALL.into_iter().find(|c| c.name() == compression).ok_or_else(|| {
+            PyValueError::new_err(format!("compression = {compression:?}: must be \"zstd\", \"lz4\" or \"none\""))
+        })?;
+        let opts = McapOptions { compression, encoding, record_timing, ..McapOptions::default() };
+        let shown = path.display().to_string();
+        py.detach(|| {
+            let file = ScenarioFile { name: &r.scenario.file_name, bytes: r.scenario.text.as_bytes() };
+            let mut sink = McapSink::create(&path, Some(file), &opts)?;
+            r.recorder.replay(&mut sink, &r.report)
+        })
+        .map_err(|e| PyOSError::new_err(format!("write_mcap {shown}: {e}")))
+    }
+
+    /// Writes the samples as `sedof run --csv PATH` does (same bytes).
+    fn write_csv(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let r = self.recorded("write_csv")?;
+        let shown = path.display().to_string();
+        py.detach(|| {
+            let mut sink = CsvSink::create(&path)?;
+            r.recorder.replay(&mut sink, &r.report)
+        })
+        .map_err(|e| PyOSError::new_err(format!("write_csv {shown}: {e}")))
+    }
+
+    fn __repr__(&self) -> String {
+        let status = self.summary.get("status").and_then(Value::as_str).unwrap_or("read");
+        let name = self.summary.get("scenario").and_then(Value::as_str).unwrap_or("?");
+        format!("Run({name:?}, status={status}, samples={}, columns={})", self.__len__(), self.columns().len())
+    }
+}
