@@ -1,12 +1,18 @@
-//! The sink behind `sedof.run`: every CSV quantity as one column of `f64` (NaN where the
-//! CSV cell is empty), handed to numpy without a copy, and, for `Run.write_mcap` and
+//! The sink behind `sedof.run`: every quantity of the table as one column of `f64` (the
+//! CSV's columns in their order, then the MCAP-only ones; NaN where a CSV cell is empty), handed to numpy without a copy, and, for `Run.write_mcap` and
 //! `Run.write_csv`, the run's items in the order the sinks saw them, so that replaying
 //! them into the file sinks writes what `sedof run` writes.
 
 use sedof_core::integrate::{Flow, Report, Sink, StepRecord};
-use sedof_core::problem::quantity::{csv_columns, Read};
+use sedof_core::problem::quantity::{Quantity, Read, QUANTITIES};
 use sedof_core::problem::{Event, RunHeader, Sample};
 use std::io;
+
+/// The quantities a `Run` holds, in its column order: the CSV's, then the ones only the
+/// MCAP channels carry (`a_m`, `f_m0`, `load_velocity`).
+pub fn columns() -> impl Iterator<Item = &'static Quantity> {
+    QUANTITIES.iter().filter(|q| q.csv).chain(QUANTITIES.iter().filter(|q| !q.csv))
+}
 
 /// One item of a run, in order.
 #[derive(Debug, Clone)]
@@ -26,7 +32,7 @@ pub struct Recorder {
     /// (`outputs="summary"`).
     keep: bool,
     reads: Vec<Read>,
-    /// One column per CSV quantity, in CSV order.
+    /// One column per quantity, in the order of [`columns`].
     pub columns: Vec<Vec<f64>>,
     /// Every item in order (only when samples are kept).
     pub items: Vec<Item>,
@@ -39,7 +45,7 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder that keeps samples when `keep`.
     pub fn new(keep: bool) -> Self {
-        let reads: Vec<Read> = csv_columns().map(|q| q.read).collect();
+        let reads: Vec<Read> = columns().map(|q| q.read).collect();
         let columns = if keep { vec![Vec::new(); reads.len()] } else { Vec::new() };
         Self { keep, reads, columns, items: Vec::new(), events: Vec::new(), header: None }
     }

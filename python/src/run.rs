@@ -1,18 +1,17 @@
 //! `sedof.Run`: what one run produced. Columns are float64 numpy arrays that own the
 //! Rust buffers the run filled (no copy, no per-element Python object), named as the
-//! CSV's columns; the summary is the dict `sedof run --json` prints; the events are the
+//! CSV's columns (then `a_m`, `f_m0` and `load_velocity`, which only the MCAP channels carry); the summary is the dict `sedof run --json` prints; the events are the
 //! MCAP `/events` rows. `write_mcap` and `write_csv` replay the recorded run into the
 //! same sinks `sedof run` uses, so the files are the CLI's byte for byte.
 
 use crate::json;
-use crate::recorder::Recorder;
+use crate::recorder::{self, Recorder};
 use crate::scenario::PyScenario;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyImportError, PyKeyError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use sedof_core::integrate::Report;
-use sedof_core::problem::quantity::csv_columns;
 use sedof_core::problem::Event;
 use sedof_output::csv::CsvSink;
 use sedof_output::mcap::{Compression, Encoding, McapOptions, McapSink, ScenarioFile};
@@ -74,8 +73,8 @@ impl PyRun {
         let len = columns.first().map_or(0, Vec::len);
         let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c).unbind()).collect();
         PyRun {
-            names: csv_columns().map(|q| Cow::Borrowed(q.name)).collect(),
-            units: csv_columns().map(|q| Cow::Borrowed(q.unit)).collect(),
+            names: recorder::columns().map(|q| Cow::Borrowed(q.name)).collect(),
+            units: recorder::columns().map(|q| Cow::Borrowed(q.unit)).collect(),
             arrays,
             summary,
             summary_py: OnceLock::new(),

@@ -13,7 +13,7 @@ from conftest import REPO, cli, cli_json, read_csv, same_bits
 def test_every_column_equals_the_cli_csv_to_the_last_bit(quick_release_files):
     csv = read_csv(quick_release_files["csv"])
     run = sedof.run(sedof.Scenario.load(REPO / "scenarios" / "quick-release.json"))
-    assert run.columns == list(csv), "columns and their order are the CSV's"
+    assert run.columns == list(csv) + ["a_m", "f_m0", "load_velocity"], "the CSV columns in order, then the MCAP-only ones"
     for name, col in csv.items():
         assert same_bits(run[name], col), name
     assert same_bits(run.t, csv["t"])
