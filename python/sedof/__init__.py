@@ -18,9 +18,12 @@ from ._sedof import (
     ScenarioError,
     SolverError,
     __version__,
+    analytic,
+    hill,
     run,
     run_many,
     scenarios,
+    validate,
 )
 
 __all__ = [
@@ -29,7 +32,10 @@ __all__ = [
     "ScenarioError",
     "SolverError",
     "__version__",
+    "analytic",
+    "hill",
     "run",
     "run_many",
     "scenarios",
+    "validate",
 ]

@@ -106,3 +106,31 @@ def run_many(
 
 def scenarios() -> list[str]:
     """The names of the scenarios compiled into sedof."""
+
+def analytic(
+    scenario: Optional[ScenarioLike] = None,
+    *,
+    kappa: Optional[float] = None,
+    f_ae_max: Optional[float] = None,
+    d_pde_max: Optional[float] = None,
+    r_pde: Optional[float] = None,
+    f_m0: Optional[float] = None,
+    c_h0: Optional[float] = None,
+) -> dict[str, Any]:
+    """The closed forms (Eqs. 13-15, 22-25) as `sedof analytic --json` prints them."""
+
+def hill(
+    scenario: ScenarioLike,
+    *,
+    mode: Literal["isotonic", "isovelocity", "both"] = "both",
+    points: int = 12,
+    paper_kappa: Optional[float] = None,
+    settle_window: Optional[float] = None,
+    settle_rtol: Optional[float] = None,
+    max_duration: Optional[float] = None,
+    threads: Optional[int] = None,
+) -> dict[str, Any]:
+    """Steady-state sweeps and Hill's fit as `sedof hill --json` prints them."""
+
+def validate() -> dict[str, Any]:
+    """The validation suite's table as `sedof validate --json` prints it."""

@@ -24,7 +24,7 @@ fn keeps_samples(outputs: &str) -> PyResult<bool> {
 }
 
 /// A `Scenario`, or a path or shipped name to load one from.
-fn scenario_of(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
+pub fn scenario_of(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyScenario> {
     if let Ok(s) = obj.cast::<PyScenario>() {
         return Ok(s.get().clone());
     }

@@ -53,6 +53,11 @@ pub fn from_json(py: Python<'_>, origin: &str, e: &JsonError) -> PyErr {
     scenario_error(py, format!("{origin}: {e}"), &[issue])
 }
 
+/// A scenario error that is only a message (no field at fault).
+pub fn from_message(py: Python<'_>, origin: &str, message: &str) -> PyErr {
+    scenario_error(py, format!("{origin}: {message}"), &[])
+}
+
 /// A problem that cannot be set up from a checked scenario.
 pub fn from_setup(py: Python<'_>, origin: &str, e: &SetupError) -> PyErr {
     scenario_error(py, format!("{origin}: {e}"), &[])

@@ -109,3 +109,38 @@ pub fn execute(py: Python<'_>, problems: &Arc<Vec<Problem>>, keep: bool, threads
         .map(|d| d.ok_or_else(|| PyRuntimeError::new_err("a run did not finish (its thread ended early)")))
         .collect()
 }
+
+/// Runs `job` on a worker (GIL released) and waits for its value, polling for signals;
+/// on Ctrl-C `cancel` is set (the job is expected to watch it and end soon) and the
+/// signal's exception is raised.
+pub fn offload<T: Send + 'static>(
+    py: Python<'_>,
+    cancel: Arc<AtomicBool>,
+    job: impl FnOnce() -> T + Send + 'static,
+) -> PyResult<T> {
+    let (tx, rx) = mpsc::channel::<T>();
+    pool::submit(vec![Box::new(move || {
+        let _ = tx.send(job());
+    })])
+    .map_err(|e| PyRuntimeError::new_err(format!("cannot start a worker thread: {e}")))?;
+    let mut rx = rx;
+    loop {
+        let (back, msg) = py.detach(move || {
+            let msg = rx.recv_timeout(POLL);
+            (rx, msg)
+        });
+        rx = back;
+        match msg {
+            Ok(v) => return Ok(v),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyRuntimeError::new_err("the worker thread ended without a result"))
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    cancel.store(true, Ordering::SeqCst);
+                    return Err(e);
+                }
+            }
+        }
+    }
+}

@@ -13,6 +13,7 @@ mod pool;
 mod recorder;
 mod run;
 mod scenario;
+mod tools;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,9 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::run, m)?)?;
     m.add_function(wrap_pyfunction!(api::run_many, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::analytic, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::hill, m)?)?;
+    m.add_function(wrap_pyfunction!(tools::validate, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_core_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,6 +1,7 @@
 //! `sedof analytic [SCEN]`: the paper's closed forms without a simulation — Hill's `A`
 //! and `B` (Eqs. 13-14), `A_rel`, `l_M,max` (Eq. 15), the maintenance heat coefficient
-//! `c_h0` (Eqs. 23-25, see [`default_c_h0`]), and the steady curves of velocity (Eq. 11),
+//! `c_h0` (Eqs. 23-25; built in `sedof_hill::closed_forms`, which the Python package
+//! shares), and the steady curves of velocity (Eq. 11),
 //! enthalpy rate (Eq. 20) and efficiency (Eq. 21) against force.
 //!
 //! With a scenario file the muscle is the scenario's, at the operating point `sedof hill`
@@ -15,11 +16,9 @@ use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
 use sedof_core::analytic::HillParams;
-use sedof_core::model::{default_c_h0, Closure};
 use sedof_core::scenario::Scenario;
-use sedof_hill::sweep::Setup;
+use sedof_hill::closed_forms::{ClosedForms, BOTH_ZERO};
 use sedof_output::atomic::AtomicFile;
-use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -59,19 +58,6 @@ pub struct AnalyticArgs {
     pub csv: Option<PathBuf>,
 }
 
-/// The muscle the closed forms are evaluated for.
-struct Subject {
-    p: HillParams,
-    closure: Closure,
-    f_m0: f64,
-    /// `c_h0` the muscle itself uses (scenario value or default).
-    c_h0: f64,
-    /// Where `c_h0` comes from, in words.
-    c_h0_source: &'static str,
-    /// Scenario name, when there is one.
-    scenario: Option<String>,
-}
-
 /// Runs `sedof analytic`.
 pub fn run(args: &AnalyticArgs) -> CliResult {
     let mut s = match &args.scenario {
@@ -79,28 +65,16 @@ pub fn run(args: &AnalyticArgs) -> CliResult {
         None => from_flags(args)?,
     };
     if let Some(c) = args.c_h0 {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(CliError::invalid(anyhow!("--c-h0 = {c}: must be >= 0")));
-        }
-        s.c_h0 = c;
-        s.c_h0_source = "given";
+        s = s.with_c_h0(c).map_err(|rule| CliError::invalid(anyhow!("--c-h0 = {c}: {rule}")))?;
     }
     let (p, f_m0, c_h0) = (&s.p, s.f_m0, s.c_h0);
-    let h0 = p.maintenance_heat(c_h0, f_m0);
+    let h0 = s.maintenance_heat();
     if let Some(path) = &args.csv {
         write_csv(path, p, f_m0, c_h0).map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", path.display())))?;
     }
-    let closure = closure_name(s.closure);
+    let closure = s.closure_name();
     if args.json {
-        let doc = json!({
-            "scenario": s.scenario,
-            "closure": closure,
-            "inputs": {"kappa": p.kappa, "f_ae_max": p.f_ae_max, "d_pde_max": p.d_pde_max, "r_pde": p.r_pde, "f_m0": f_m0},
-            "a": p.a(f_m0), "b": p.b(), "a_rel": p.a_rel(f_m0), "v_max": p.v_max(f_m0), "c_h0": c_h0,
-            "c_h0_source": s.c_h0_source,
-            "maintenance_heat": h0, "kappa_d_pde_max": p.kappa * p.d_pde_max,
-        });
-        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
+        println!("{}", serde_json::to_string_pretty(&s.to_json()).expect("JSON"));
     } else {
         if let Some(name) = &s.scenario {
             println!("Scenario {name}: {closure} closure at full activation and its operating length");
@@ -119,76 +93,28 @@ pub fn run(args: &AnalyticArgs) -> CliResult {
     Ok(code::OK)
 }
 
-fn closure_name(c: Closure) -> &'static str {
-    match c {
-        Closure::Equilibrium => "equilibrium",
-        Closure::Gearing { .. } => "gearing",
-    }
-}
-
-fn default_source(closure: Closure) -> &'static str {
-    match closure {
-        Closure::Gearing { kappa } if kappa > 0.0 => "default (kappa/(1-kappa))², Eqs. 23-25",
-        _ => "default (R_PDE/(1-R_PDE))², A_rel² at kappa = 0",
-    }
-}
-
-fn from_scenario(path: &std::path::Path, sets: &[String]) -> CliResult<Subject> {
+fn from_scenario(path: &std::path::Path, sets: &[String]) -> CliResult<ClosedForms> {
     let (value, _) = load::read_value(path, sets)?;
     let scenario = Scenario::from_value(&value).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
-    // The same operating point as `sedof hill`, so that both report one A_rel, l_M,max.
-    let setup = Setup::new(&scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))?;
-    let m = scenario.muscle();
-    if setup.predicted.kappa == 0.0 && setup.predicted.r_pde == 0.0 {
-        return Err(CliError::invalid(anyhow!(
-            "{}: muscle.r_pde = 0 with kappa = 0: A = 0 (Eq. 13) and l_M,max is infinite",
-            path.display()
-        )));
-    }
-    Ok(Subject {
-        p: setup.predicted,
-        closure: m.closure,
-        f_m0: setup.f_m0,
-        c_h0: m.c_h0(),
-        c_h0_source: if m.c_h0.is_some() { "scenario muscle.c_h0" } else { default_source(m.closure) },
-        scenario: Some(scenario.name().to_string()),
-    })
+    ClosedForms::of_scenario(&scenario).map_err(|e| CliError::invalid(anyhow!("{}: {e}", path.display())))
 }
 
-fn from_flags(args: &AnalyticArgs) -> CliResult<Subject> {
-    let kappa = args.kappa.unwrap_or(0.2);
-    let f_ae_max = args.f_ae_max.unwrap_or(30.0);
-    let d_pde_max = args.d_pde_max.unwrap_or(1000.0);
-    let r_pde = args.r_pde.unwrap_or(0.0);
-    let f_m0 = args.f_m0.unwrap_or(f_ae_max);
-    let mut bad = Vec::new();
-    let mut need = |ok: bool, msg: String| {
-        if !ok {
-            bad.push(msg);
+fn from_flags(args: &AnalyticArgs) -> CliResult<ClosedForms> {
+    let (kappa, f_ae_max, d_pde_max, r_pde) = (
+        args.kappa.unwrap_or(0.2),
+        args.f_ae_max.unwrap_or(30.0),
+        args.d_pde_max.unwrap_or(1000.0),
+        args.r_pde.unwrap_or(0.0),
+    );
+    ClosedForms::of_params(kappa, f_ae_max, d_pde_max, r_pde, args.f_m0).map_err(|bad| {
+        if bad.is_empty() {
+            return CliError::invalid(anyhow!(
+                "--kappa = 0 with --r-pde = 0: {BOTH_ZERO}; give kappa > 0 or r_pde > 0"
+            ));
         }
-    };
-    need(kappa.is_finite() && (0.0..1.0).contains(&kappa), format!("--kappa = {kappa}: must be in [0, 1)"));
-    need(f_ae_max.is_finite() && f_ae_max > 0.0, format!("--f-ae-max = {f_ae_max}: must be > 0"));
-    need(d_pde_max.is_finite() && d_pde_max > 0.0, format!("--d-pde-max = {d_pde_max}: must be > 0"));
-    need(r_pde.is_finite() && (0.0..1.0).contains(&r_pde), format!("--r-pde = {r_pde}: must be in [0, 1)"));
-    need(f_m0.is_finite() && f_m0 > 0.0, format!("--f-m0 = {f_m0}: must be > 0"));
-    if bad.is_empty() && kappa == 0.0 && r_pde == 0.0 {
-        bad.push(
-            "--kappa = 0 with --r-pde = 0: A = 0 (Eq. 13) and l_M,max is infinite; give kappa > 0 or r_pde > 0".into(),
-        );
-    }
-    if !bad.is_empty() {
-        return Err(CliError::invalid(anyhow!("{}", bad.join("\n"))));
-    }
-    // The flags describe a geared muscle; at kappa = 0 its steady states are C.1's.
-    let closure = Closure::Gearing { kappa };
-    Ok(Subject {
-        p: HillParams { f_ae_max, d_pde_max, r_pde, kappa },
-        closure,
-        f_m0,
-        c_h0: default_c_h0(closure, r_pde),
-        c_h0_source: default_source(closure),
-        scenario: None,
+        let lines: Vec<String> =
+            bad.iter().map(|b| format!("--{} = {}: {}", b.name.replace('_', "-"), b.value, b.rule)).collect();
+        CliError::invalid(anyhow!("{}", lines.join("\n")))
     })
 }
 

@@ -9,7 +9,6 @@ use anyhow::anyhow;
 use clap::Args;
 use sedof_core::scenario::Scenario;
 use sedof_validate::{Check, Fault, Input};
-use serde_json::json;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `sedof validate`.
@@ -69,15 +68,7 @@ pub fn run(args: &ValidateArgs) -> CliResult {
     let checks = &outcome.checks;
     let failed = outcome.failed().count();
     if args.json {
-        let rows: Vec<_> = checks
-            .iter()
-            .map(|c| {
-                json!({"group": c.group, "check": c.name, "tests": c.tests, "expected": num(c.expected),
-                       "obtained": num(c.obtained), "tolerance": c.tolerance_text(), "pass": c.pass()})
-            })
-            .collect();
-        let doc = json!({"checks": rows, "fault": fault.map(|f| f.name()),
-                         "passed": failed == 0, "failed": failed, "total": checks.len()});
+        let doc = sedof_validate::report::to_json(checks, fault);
         println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
     } else {
         if let Some(f) = fault {
@@ -101,14 +92,6 @@ pub fn run(args: &ValidateArgs) -> CliResult {
         return Ok(code::RUNTIME);
     }
     Ok(code::OK)
-}
-
-fn num(x: f64) -> serde_json::Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        serde_json::Value::Null
-    }
 }
 
 /// The table as Markdown (what `docs/validation.md` shows).

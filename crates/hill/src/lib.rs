@@ -25,9 +25,11 @@
 
 #![warn(missing_docs)]
 
+pub mod closed_forms;
 pub mod fit;
 pub mod kappa;
 pub mod record;
+pub mod report;
 pub mod sweep;
 
 use fit::{FitError, HillFit};

@@ -22,6 +22,7 @@ mod check;
 pub mod fault;
 pub mod paper;
 pub mod paper_eqs;
+pub mod report;
 pub mod shipped;
 pub mod steady;
 
