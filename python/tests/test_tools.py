@@ -29,7 +29,7 @@ def test_analytic_refuses_bad_parameters_naming_each():
     assert "kappa = 1.5: must be in [0, 1)" in str(e.value) and "f_ae_max = -1: must be > 0" in str(e.value)
     with pytest.raises(ValueError, match="l_M,max is infinite"):
         sedof.analytic(kappa=0.0, r_pde=0.0)
-    with pytest.raises(ValueError, match="c_h0 = -1.0: must be >= 0"):
+    with pytest.raises(ValueError, match="c_h0 = -1: must be >= 0"):
         sedof.analytic(c_h0=-1.0)
     with pytest.raises(ValueError, match="not both"):
         sedof.analytic("isotonic-clamp", kappa=0.2)
