@@ -20,7 +20,7 @@ use sedof_core::scenario::Scenario;
 use sedof_experiments::fit::{self, Case, FitError, FitOptions, FitResult, Param, Progress};
 use sedof_experiments::{align, report, sim};
 use sedof_output::atomic::AtomicFile;
-use serde_json::{json, Value};
+use serde_json::Value;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -200,28 +200,6 @@ fn prepare(args: &FitArgs) -> CliResult<(Vec<Case>, Vec<Param>, Vec<PathBuf>)> {
     Ok((cases, params, paths))
 }
 
-fn result_json(r: &FitResult) -> Value {
-    let errs = |v: &[fit::CaseError]| -> Value {
-        v.iter().map(|c| json!({"file": c.file, "points": c.points, "rms": c.rms, "max_abs": c.max_abs})).collect()
-    };
-    json!({
-        "kind": r.kind.name(),
-        "unit": r.kind.error_unit(),
-        "gradient": "finite differences (central, relative step 1e-3)",
-        "params": r.params.iter().map(|p| json!({
-            "path": p.param.path, "start": p.param.start, "lower": p.param.lower, "upper": p.param.upper,
-            "value": p.value, "std_error": p.std_error, "at_bound": p.at_bound,
-        })).collect::<Vec<_>>(),
-        "rms_before": r.rms_before,
-        "rms_after": r.rms_after,
-        "before": errs(&r.before),
-        "after": errs(&r.after),
-        "iterations": r.iterations,
-        "stop": r.stop,
-        "converged": r.converged,
-    })
-}
-
 /// Writes the fitted scenarios, the overlays and fit.json into `dir` (missing folders
 /// are created); an error names the file as `-o` gave its folder.
 fn write_outputs(dir: &Path, cases: &[Case], r: &FitResult, summary: &Value) -> anyhow::Result<()> {
@@ -288,7 +266,7 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
         Err(e) => return Err(CliError { code: code::SOLVER, error: anyhow!(e) }),
     };
-    let summary = result_json(&r);
+    let summary = sedof_experiments::fit_report::to_json(&r);
     if let Some(dir) = &args.output {
         write_outputs(dir, &cases, &r, &summary).map_err(CliError::runtime)?;
     }

@@ -37,5 +37,6 @@
 pub mod align;
 pub mod data;
 pub mod fit;
+pub mod fit_report;
 pub mod report;
 pub mod sim;
