@@ -134,3 +134,7 @@ def hill(
 
 def validate() -> dict[str, Any]:
     """The validation suite's table as `sedof validate --json` prints it."""
+
+def read_mcap(path: PathLike) -> Run:
+    """A file `sedof run` wrote (MCAP in either encoding, or its CSV), every value as
+    written; `summary` holds the source, encoding and the MCAP metadata."""

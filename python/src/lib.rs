@@ -10,6 +10,7 @@ mod errors;
 mod execute;
 mod json;
 mod pool;
+mod read;
 mod recorder;
 mod run;
 mod scenario;
@@ -27,6 +28,7 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(api::run, m)?)?;
     m.add_function(wrap_pyfunction!(api::run_many, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(read::read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(tools::analytic, m)?)?;
     m.add_function(wrap_pyfunction!(tools::hill, m)?)?;
     m.add_function(wrap_pyfunction!(tools::validate, m)?)?;

@@ -95,3 +95,46 @@ def test_the_two_encodings_hold_the_same_values_also_outside_the_csv(quick_relea
                     assert same_bits(np.array([x[k]]), np.array([float(y[k])])), f"{topic}.{k}"
                 else:
                     assert x[k] == y[k], f"{topic}.{k}"
+
+
+@pytest.mark.parametrize("what", ["protobuf", "json", "csv"])
+def test_read_mcap_gives_every_column_as_written(quick_release_files, what):
+    back = sedof.read_mcap(quick_release_files[what])
+    run = sedof.run("quick-release")
+    csv = read_csv(quick_release_files["csv"])
+    for name in csv:
+        if name in back:
+            assert same_bits(back[name], csv[name]), name
+    if what != "csv":
+        # q_h0 is a CSV-only column (the MCAP energy channel carries h0).
+        assert set(csv) - set(back.columns) == {"q_h0"}
+        # MCAP files also carry what the CSV leaves out.
+        for name in ("a_m", "f_m0"):
+            assert same_bits(back[name], run[name]), name
+        assert back.events == run.events
+        assert back.summary["encoding"] == what
+        assert back.summary["metadata"]["scenario"]["name"] == "quick-release"
+        assert back.summary["scenario"] == "quick-release"
+    else:
+        assert back.summary["source"] == "csv" and back.events == []
+    assert dict(back.units)["f_m"] == "N"
+    with pytest.raises(ValueError, match="read from a file"):
+        back.write_mcap("x.mcap")
+
+
+def test_read_mcap_of_a_python_written_file_round_trips(tmp_path):
+    run = sedof.run(sedof.Scenario.load("length-steps"), rate=500)
+    run.write_mcap(tmp_path / "ls.mcap")
+    back = sedof.read_mcap(tmp_path / "ls.mcap")
+    for name in back.columns:
+        assert same_bits(back[name], run[name]), name
+    assert back.events == run.events and len(back.events) > 0
+
+
+def test_read_mcap_errors(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        sedof.read_mcap(tmp_path / "missing.mcap")
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"not a file of sedof")
+    with pytest.raises(ValueError, match="not a sedof output file"):
+        sedof.read_mcap(junk)
