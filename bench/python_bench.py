@@ -56,14 +56,33 @@ def velocities(n):
 
 
 def overhead(calls):
+    """Call by call: one sedof.run(summary), then the Rust side alone for the same
+    scenario (one run inside _core_seconds, which times itself), `calls` times; the
+    overhead is the median of the per-call differences (the machine is shared: pairs
+    close in time, and medians)."""
+    import statistics
+
     sc = ramp_scenario()
-    sedof.run(sc, outputs="summary")
-    per_call = best(lambda: [sedof.run(sc, outputs="summary") for _ in range(calls)], 5) / calls
-    core = min(sedof._sedof._core_seconds(sc, calls) for _ in range(5))
-    with_summary = best(lambda: [sedof.run(sc, outputs="summary").summary for _ in range(calls)], 5) / calls
-    print(f"overhead: sedof.run(summary) {per_call * 1e6:.1f} us per call, Rust side alone {core * 1e6:.1f} us:"
-          f" {(per_call - core) * 1e6:.1f} us of Python overhead"
-          f" ({(with_summary - core) * 1e6:.1f} us with the summary dict read)")
+    for _ in range(200):
+        sedof.run(sc, outputs="summary")
+    py_t, core_t, diffs, dict_diffs = [], [], [], []
+    clock = time.perf_counter
+    for _ in range(calls):
+        t = clock()
+        sedof.run(sc, outputs="summary")
+        py = clock() - t
+        core = sedof._sedof._core_seconds(sc, 1)
+        t = clock()
+        sedof.run(sc, outputs="summary").summary
+        with_dict = clock() - t
+        py_t.append(py)
+        core_t.append(core)
+        diffs.append(py - core)
+        dict_diffs.append(with_dict - core)
+    med = statistics.median
+    print(f"overhead: sedof.run(summary) {med(py_t) * 1e6:.1f} us per call (median of {calls}),"
+          f" Rust side alone {med(core_t) * 1e6:.1f} us: {med(diffs) * 1e6:.1f} us of Python overhead"
+          f" (median of the per-call differences; {med(dict_diffs) * 1e6:.1f} us with the summary dict read)")
 
 
 def many(n, scipy_n):

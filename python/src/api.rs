@@ -3,16 +3,13 @@
 //! stopped early, a `SolverError` carrying the `Run` up to the failure.
 
 use crate::errors;
-use crate::execute::{execute, Done};
+use crate::execute::{execute, Done, Outcome};
 use crate::run::{PyRun, Recorded};
 use crate::scenario::PyScenario;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use sedof_core::integrate::RunError;
-use sedof_core::problem::Problem;
-use serde_json::Value;
-use std::sync::Arc;
 
 /// `outputs=`: whether samples are kept.
 fn keeps_samples(outputs: &str) -> PyResult<bool> {
@@ -56,14 +53,9 @@ fn with_options(
     }
 }
 
-fn problem_of(py: Python<'_>, s: &PyScenario) -> PyResult<Problem> {
-    Problem::new(&s.checked).map_err(|e| errors::from_setup(py, &s.origin, &e))
-}
-
-/// The `Run`, or the `SolverError` that carries it.
-fn finish(py: Python<'_>, scenario: PyScenario, problem: &Problem, done: Done) -> PyResult<Py<PyRun>> {
-    let Done { recorder, report } = done;
-    let summary: Value = sedof_core::summary::summary(&scenario.checked, problem, &report, report.wall_time_s);
+/// The `Run`, or the `ScenarioError` / `SolverError` (which carries the `Run`).
+fn finish(py: Python<'_>, scenario: PyScenario, outcome: Outcome) -> PyResult<Py<PyRun>> {
+    let Done { recorder, report, summary } = outcome.map_err(|e| errors::from_setup(py, &scenario.origin, &e))?;
     let failure = match &report.outcome {
         Ok(()) => None,
         Err(e) => Some((
@@ -93,16 +85,16 @@ pub fn run(
 ) -> PyResult<Py<PyRun>> {
     let keep = keeps_samples(outputs)?;
     let s = with_options(py, scenario_of(py, scenario)?, rate, method)?;
-    let problems = Arc::new(vec![problem_of(py, &s)?]);
-    let mut done = execute(py, &problems, keep, 1)?;
+    let mut done = execute(py, vec![s.checked.clone()], keep, 1)?;
     let done =
         done.pop().ok_or_else(|| pyo3::exceptions::PyRuntimeError::new_err("sedof.run: the run did not finish"))?;
-    finish(py, s, &problems[0], done)
+    finish(py, s, done)
 }
 
 /// Runs many scenarios on Rust threads (default: one per core); the runs come back in
-/// input order, each as `run` gives it. A run that stopped early raises its
-/// `SolverError` (the first in input order; `.index` says which, `.partial` holds it).
+/// input order, each as `run` gives it. A run that stopped early, or a scenario without
+/// an initial state, raises its `SolverError` or `ScenarioError` (the first in input
+/// order; `.index` says which; a `SolverError`'s `.partial` holds the run).
 #[pyfunction]
 #[pyo3(signature = (scenarios, *, threads = None, outputs = "samples"))]
 pub fn run_many(
@@ -121,11 +113,10 @@ pub fn run_many(
     for item in scenarios.try_iter()? {
         list.push(scenario_of(py, &item?)?);
     }
-    let problems = Arc::new(list.iter().map(|s| problem_of(py, s)).collect::<PyResult<Vec<_>>>()?);
-    let done = execute(py, &problems, keep, threads)?;
+    let done = execute(py, list.iter().map(|s| s.checked.clone()).collect(), keep, threads)?;
     let mut runs = Vec::with_capacity(done.len());
-    for (i, ((s, p), d)) in list.into_iter().zip(problems.iter()).zip(done).enumerate() {
-        match finish(py, s, p, d) {
+    for (i, (s, d)) in list.into_iter().zip(done).enumerate() {
+        match finish(py, s, d) {
             Ok(r) => runs.push(r),
             Err(e) => {
                 e.value(py).setattr("index", i)?;

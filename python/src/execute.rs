@@ -5,8 +5,8 @@
 //! every accepted step (they end within one step), and the signal's exception
 //! (`KeyboardInterrupt`) is raised.
 //!
-//! Several problems share `threads` runners that take the next problem in input order;
-//! each result lands in its problem's slot, so the results come back in input order and
+//! Several scenarios share `threads` runners that take the next one in input order, set
+//! up its problem, run it and build its summary; each result lands in its scenario's slot, so the results come back in input order and
 //! each is the run one `integrate::run` of that problem gives on its own.
 
 use crate::pool;
@@ -14,7 +14,9 @@ use crate::recorder::Recorder;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use sedof_core::integrate::{self, Control, Report};
-use sedof_core::problem::Problem;
+use sedof_core::problem::{Problem, SetupError};
+use sedof_core::scenario::Scenario;
+use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Duration;
@@ -28,12 +30,17 @@ pub struct Done {
     pub recorder: Recorder,
     /// The run's report.
     pub report: Report,
+    /// Its summary (`sedof run --json`), built on the worker.
+    pub summary: Value,
 }
+
+/// What became of one scenario: its run, or why it could not be set up.
+pub type Outcome = Result<Done, SetupError>;
 
 /// What a runner reports.
 enum Message {
-    /// Problem `i` was run.
-    Ran(usize, Done),
+    /// Scenario `i` was set up and run, or could not be set up.
+    Ran(usize, Outcome),
     /// A runner has no more work (or its job panicked).
     Ended,
 }
@@ -47,9 +54,11 @@ impl Drop for EndGuard {
     }
 }
 
-/// Runs every problem on `threads` runners (GIL released); results in input order.
-pub fn execute(py: Python<'_>, problems: &Arc<Vec<Problem>>, keep: bool, threads: usize) -> PyResult<Vec<Done>> {
-    let n = problems.len();
+/// Sets up and runs every scenario on `threads` runners (GIL released: the problems are
+/// set up and the summaries built on the workers too); results in input order.
+pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, threads: usize) -> PyResult<Vec<Outcome>> {
+    let scenarios = Arc::new(scenarios);
+    let n = scenarios.len();
     if n == 0 {
         return Ok(Vec::new());
     }
@@ -59,18 +68,23 @@ pub fn execute(py: Python<'_>, problems: &Arc<Vec<Problem>>, keep: bool, threads
     let (tx, rx) = mpsc::channel::<Message>();
     let jobs = (0..runners)
         .map(|_| {
-            let (problems, cancel, next, guard) =
-                (problems.clone(), cancel.clone(), next.clone(), EndGuard(tx.clone()));
+            let (scenarios, cancel, next, guard) =
+                (scenarios.clone(), cancel.clone(), next.clone(), EndGuard(tx.clone()));
             Box::new(move || {
                 let control = Control { cancel: Some(cancel) };
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= problems.len() || control.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    if i >= scenarios.len() || control.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
                         break;
                     }
-                    let mut recorder = Recorder::new(keep);
-                    let report = integrate::run(&problems[i], &mut recorder, &control);
-                    if guard.0.send(Message::Ran(i, Done { recorder, report })).is_err() {
+                    let outcome = Problem::new(&scenarios[i]).map(|problem| {
+                        let mut recorder = Recorder::new(keep);
+                        let report = integrate::run(&problem, &mut recorder, &control);
+                        let summary =
+                            sedof_core::summary::summary(&scenarios[i], &problem, &report, report.wall_time_s);
+                        Done { recorder, report, summary }
+                    });
+                    if guard.0.send(Message::Ran(i, outcome)).is_err() {
                         break;
                     }
                 }
@@ -80,7 +94,7 @@ pub fn execute(py: Python<'_>, problems: &Arc<Vec<Problem>>, keep: bool, threads
         .collect();
     drop(tx);
     pool::submit(jobs).map_err(|e| PyRuntimeError::new_err(format!("cannot start run threads: {e}")))?;
-    let mut slots: Vec<Option<Done>> = (0..n).map(|_| None).collect();
+    let mut slots: Vec<Option<Outcome>> = (0..n).map(|_| None).collect();
     let (mut got, mut ended) = (0, 0);
     let mut rx = rx;
     while got < n && ended < runners {

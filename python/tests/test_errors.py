@@ -96,3 +96,11 @@ def test_bad_arguments_are_refused():
         sedof.run_many(["quick-release"], threads=0)
     with pytest.raises(TypeError):
         sedof.run(42)
+
+
+def test_run_many_names_a_scenario_without_an_initial_state_by_index():
+    good = sedof.Scenario.load("quick-release")
+    bad = good.set("muscle.serial.stiffness", 100.0)
+    with pytest.raises(sedof.ScenarioError, match="no isometric equilibrium") as e:
+        sedof.run_many([good, bad, good], threads=2)
+    assert e.value.index == 1 and e.value.problems == []
