@@ -40,7 +40,7 @@ pub type Outcome = Result<Done, SetupError>;
 /// What a runner reports.
 enum Message {
     /// Scenario `i` was set up and run, or could not be set up.
-    Ran(usize, Outcome),
+    Ran(usize, Box<Outcome>),
     /// A runner has no more work (or its job panicked).
     Ended,
 }
@@ -84,7 +84,7 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
                             sedof_core::summary::summary(&scenarios[i], &problem, &report, report.wall_time_s);
                         Done { recorder, report, summary }
                     });
-                    if guard.0.send(Message::Ran(i, outcome)).is_err() {
+                    if guard.0.send(Message::Ran(i, Box::new(outcome))).is_err() {
                         break;
                     }
                 }
@@ -105,7 +105,7 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
         rx = back;
         match msg {
             Ok(Message::Ran(i, done)) => {
-                slots[i] = Some(done);
+                slots[i] = Some(*done);
                 got += 1;
             }
             Ok(Message::Ended) => ended += 1,

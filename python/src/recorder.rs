@@ -14,15 +14,15 @@ pub fn columns() -> impl Iterator<Item = &'static Quantity> {
     QUANTITIES.iter().filter(|q| q.csv).chain(QUANTITIES.iter().filter(|q| !q.csv))
 }
 
-/// One item of a run, in order.
-#[derive(Debug, Clone)]
+/// One item of a run, in order (samples and events by their index in the recorder).
+#[derive(Debug, Clone, Copy)]
 pub enum Item {
     /// A grid sample.
-    Sample(Sample),
+    Sample(usize),
     /// An accepted step.
     Step(StepRecord),
     /// An event.
-    Event(Event),
+    Event(usize),
 }
 
 /// What a run keeps.
@@ -36,6 +36,8 @@ pub struct Recorder {
     pub columns: Vec<Vec<f64>>,
     /// Every item in order (only when samples are kept).
     pub items: Vec<Item>,
+    /// The samples (only when samples are kept).
+    samples: Vec<Sample>,
     /// The events (always kept: a run has few).
     pub events: Vec<Event>,
     /// The header the run began with.
@@ -47,7 +49,7 @@ impl Recorder {
     pub fn new(keep: bool) -> Self {
         let reads: Vec<Read> = columns().map(|q| q.read).collect();
         let columns = if keep { vec![Vec::new(); reads.len()] } else { Vec::new() };
-        Self { keep, reads, columns, items: Vec::new(), events: Vec::new(), header: None }
+        Self { keep, reads, columns, items: Vec::new(), samples: Vec::new(), events: Vec::new(), header: None }
     }
 
     /// Whether samples were kept.
@@ -62,9 +64,9 @@ impl Recorder {
         }
         for item in &self.items {
             let _ = match item {
-                Item::Sample(s) => sink.sample(s)?,
+                Item::Sample(i) => sink.sample(&self.samples[*i])?,
                 Item::Step(s) => sink.step(s)?,
-                Item::Event(e) => sink.event(e)?,
+                Item::Event(i) => sink.event(&self.events[*i])?,
             };
         }
         sink.finish(report)
@@ -76,6 +78,7 @@ impl Sink for Recorder {
         if self.keep {
             let n = run.expected_samples as usize;
             self.columns.iter_mut().for_each(|c| c.reserve_exact(n));
+            self.samples.reserve_exact(n);
         }
         self.header = Some(run.clone());
         Ok(())
@@ -86,7 +89,8 @@ impl Sink for Recorder {
             for (col, read) in self.columns.iter_mut().zip(&self.reads) {
                 col.push(read.value(s).unwrap_or(f64::NAN));
             }
-            self.items.push(Item::Sample(*s));
+            self.items.push(Item::Sample(self.samples.len()));
+            self.samples.push(*s);
         }
         Ok(Flow::Continue)
     }
@@ -100,7 +104,7 @@ impl Sink for Recorder {
 
     fn event(&mut self, e: &Event) -> io::Result<Flow> {
         if self.keep {
-            self.items.push(Item::Event(e.clone()));
+            self.items.push(Item::Event(self.events.len()));
         }
         self.events.push(e.clone());
         Ok(Flow::Continue)
