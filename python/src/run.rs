@@ -1,8 +1,10 @@
 //! `sedof.Run`: what one run produced. Columns are float64 numpy arrays that own the
 //! Rust buffers the run filled (no copy, no per-element Python object), named as the
-//! CSV's columns (then `a_m`, `f_m0` and `load_velocity`, which only the MCAP channels carry); the summary is the dict `sedof run --json` prints; the events are the
-//! MCAP `/events` rows. `write_mcap` and `write_csv` replay the recorded run into the
-//! same sinks `sedof run` uses, so the files are the CLI's byte for byte.
+//! CSV's columns (then `a_m`, `f_m0` and `load_velocity`, which only the MCAP channels
+//! carry); the summary is the dict `sedof run --json` prints; the events are the MCAP
+//! `/events` rows. `write_mcap` and `write_csv` run the scenario again into the
+//! same sinks `sedof run` uses (a run is deterministic), so the files are the CLI's byte
+//! for byte while a Run keeps nothing but its columns.
 
 use crate::json;
 use crate::recorder::{self, Recorder};
@@ -11,8 +13,9 @@ use numpy::PyArray1;
 use pyo3::exceptions::{PyImportError, PyKeyError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use sedof_core::integrate::Report;
+use sedof_core::integrate::{self, Control, Report, RunError, Sink};
 use sedof_core::problem::Event;
+use sedof_core::problem::Problem;
 use sedof_output::csv::CsvSink;
 use sedof_output::mcap::{Compression, Encoding, McapOptions, McapSink, ScenarioFile};
 use serde_json::Value;
@@ -20,14 +23,36 @@ use std::borrow::Cow;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-/// The recorded run behind a `Run` made by `sedof.run` (absent for one read from a file).
+/// What a `Run` made by `sedof.run` knows of its run (absent for one read from a file).
 pub struct Recorded {
-    /// The items in order, for the file sinks.
+    /// The columns and events.
     pub recorder: Recorder,
     /// The run's report.
     pub report: Report,
     /// The scenario it ran (its text is the MCAP attachment).
     pub scenario: PyScenario,
+}
+
+impl Recorded {
+    /// Runs the scenario again into `sink` (the run is deterministic: the same samples,
+    /// steps and events reach the sink as reached the recorder), and checks that it ended
+    /// as this run did.
+    fn rerun_into(&self, sink: &mut dyn Sink) -> Result<(), String> {
+        let problem = Problem::new(&self.scenario.checked).map_err(|e| e.to_string())?;
+        let again = integrate::run(&problem, sink, &Control::default());
+        if let Err(RunError::Output(e)) = &again.outcome {
+            return Err(e.to_string());
+        }
+        let same_end = again.samples == self.report.samples
+            && again.last.map(|l| l.state.t.to_bits()) == self.report.last.map(|l| l.state.t.to_bits());
+        if !same_end {
+            return Err(format!(
+                "the scenario ran to {} samples this time, not {} (a run cut by solver.max_wall_time is not repeatable); the file holds the new run",
+                again.samples, self.report.samples
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// One event as a row (the `/events` channel's fields).
@@ -244,8 +269,8 @@ impl PyRun {
         let shown = path.display().to_string();
         py.detach(|| {
             let file = ScenarioFile { name: &r.scenario.file_name, bytes: r.scenario.text.as_bytes() };
-            let mut sink = McapSink::create(&path, Some(file), &opts)?;
-            r.recorder.replay(&mut sink, &r.report)
+            let mut sink = McapSink::create(&path, Some(file), &opts).map_err(|e| e.to_string())?;
+            r.rerun_into(&mut sink)
         })
         .map_err(|e| PyOSError::new_err(format!("write_mcap {shown}: {e}")))
     }
@@ -255,8 +280,8 @@ impl PyRun {
         let r = self.recorded("write_csv")?;
         let shown = path.display().to_string();
         py.detach(|| {
-            let mut sink = CsvSink::create(&path)?;
-            r.recorder.replay(&mut sink, &r.report)
+            let mut sink = CsvSink::create(&path).map_err(|e| e.to_string())?;
+            r.rerun_into(&mut sink)
         })
         .map_err(|e| PyOSError::new_err(format!("write_csv {shown}: {e}")))
     }

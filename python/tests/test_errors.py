@@ -58,7 +58,10 @@ def test_a_failed_run_raises_the_cli_kind_with_time_and_partial_run(tmp_path, ki
     assert 0 < len(err.partial) == len(csv["t"]) < err.partial.summary["expected_samples"]
     for col, values in csv.items():
         assert same_bits(err.partial[col], values), col
-    assert isinstance(err, RuntimeError) and f"t = " in str(err)
+    assert isinstance(err, RuntimeError) and "t = " in str(err)
+    # The partial run writes the CLI's partial CSV, byte for byte.
+    err.partial.write_csv(tmp_path / "py.csv")
+    assert (tmp_path / "py.csv").read_bytes() == out.read_bytes()
 
 
 def test_negative_se_length_from_a_dict():
