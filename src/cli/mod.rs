@@ -12,5 +12,4 @@ pub mod progress;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
-pub mod summary;
 pub mod validate;
