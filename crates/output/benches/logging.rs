@@ -23,6 +23,8 @@ use std::hint::black_box;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/quick-release.json")
 }
@@ -46,21 +48,7 @@ fn mcap_replay(problem: &Problem, recorded: &VecSink, text: &str, path: &Path, c
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let sf = ScenarioFile { name: "quick-release.json", bytes: text.as_bytes() };
     let mut sink = McapSink::new(file, Some(sf), &McapOptions { compression, ..McapOptions::default() }).unwrap();
-    sink.begin(problem.header()).unwrap();
-    // Interleave as a run does: an event, then each step with the samples it covers.
-    let mut samples = recorded.samples.iter().peekable();
-    for e in &recorded.events {
-        let _ = sink.event(e).unwrap();
-    }
-    for st in &recorded.steps {
-        while let Some(s) = samples.next_if(|s| s.state.t <= st.t) {
-            let _ = sink.sample(s).unwrap();
-        }
-        let _ = sink.step(st).unwrap();
-    }
-    for s in samples {
-        let _ = sink.sample(s).unwrap();
-    }
+    common::feed(&mut sink, problem, recorded);
     let report = integrate::run(problem, &mut NullSink, &Control::default());
     let messages = sink.messages();
     sink.finish(&report).unwrap();

@@ -28,6 +28,8 @@ use std::hint::black_box;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 fn scenario_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench/scenarios/quick-release-1s.json")
 }
@@ -36,20 +38,7 @@ fn scenario_path() -> PathBuf {
 fn sedof_replay(problem: &Problem, recorded: &VecSink, path: &Path) -> u64 {
     let file = BufWriter::with_capacity(1 << 16, File::create(path).unwrap());
     let mut sink = McapSink::new(file, None, &McapOptions::default()).unwrap();
-    sink.begin(problem.header()).unwrap();
-    let mut samples = recorded.samples.iter().peekable();
-    for e in &recorded.events {
-        let _ = sink.event(e).unwrap();
-    }
-    for st in &recorded.steps {
-        while let Some(s) = samples.next_if(|s| s.state.t <= st.t) {
-            let _ = sink.sample(s).unwrap();
-        }
-        let _ = sink.step(st).unwrap();
-    }
-    for s in samples {
-        let _ = sink.sample(s).unwrap();
-    }
+    common::feed(&mut sink, problem, recorded);
     let report = integrate::run(problem, &mut NullSink, &Control::default());
     let messages = sink.messages();
     sink.finish(&report).unwrap();

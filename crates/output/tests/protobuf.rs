@@ -4,15 +4,12 @@
 //! bit (an empty CSV cell is an absent optional field). Every compression is read by the
 //! `mcap` crate's strict reader.
 
-use sedof_core::integrate::{self, Sink, VecSink};
 use sedof_core::problem::quantity::{Channel, QUANTITIES};
-use sedof_core::problem::Problem;
-use sedof_output::mcap::{Compression, Encoding, McapOptions, McapSink, SAMPLED_TOPICS};
+use sedof_output::mcap::{Compression, Encoding, McapOptions, SAMPLED_TOPICS};
 use std::collections::BTreeMap;
-use std::io::Cursor;
 
 mod common;
-use common::{csv, run, PROTOCOLS};
+use common::{csv, run, write_mcap as write, PROTOCOLS};
 
 /// One decoded protobuf field value.
 #[derive(Debug, Clone)]
@@ -123,22 +120,6 @@ fn descriptor(set: &[u8]) -> (String, BTreeMap<u64, FieldInfo>) {
         fields.insert(num(3).unwrap(), info);
     }
     (name, fields)
-}
-
-fn write(p: &Problem, sink_in: &VecSink, report: &integrate::Report, opts: &McapOptions) -> Vec<u8> {
-    let mut sink = McapSink::new(Cursor::new(Vec::new()), None, opts).unwrap();
-    sink.begin(p.header()).unwrap();
-    for s in &sink_in.samples {
-        let _ = sink.sample(s).unwrap();
-    }
-    for s in &sink_in.steps {
-        let _ = sink.step(s).unwrap();
-    }
-    for e in &sink_in.events {
-        let _ = sink.event(e).unwrap();
-    }
-    sink.finish(report).unwrap();
-    sink.into_kept().expect("the run is kept")
 }
 
 #[test]

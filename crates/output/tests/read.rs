@@ -7,7 +7,7 @@ use sedof_core::integrate::{self, Sink, VecSink};
 use sedof_core::problem::quantity::{csv_columns, Home};
 use sedof_core::problem::Problem;
 use sedof_output::csv::CsvSink;
-use sedof_output::mcap::{Encoding, McapOptions, McapSink};
+use sedof_output::mcap::{Encoding, McapOptions};
 use sedof_output::read::{read_run, ReadError, RunTable, Source};
 use std::path::Path;
 
@@ -15,18 +15,7 @@ mod common;
 use common::{run, PROTOCOLS};
 
 fn write_mcap(path: &Path, p: &Problem, vs: &VecSink, report: &integrate::Report, encoding: Encoding) {
-    let mut sink = McapSink::create(path, None, &McapOptions { encoding, ..Default::default() }).unwrap();
-    sink.begin(p.header()).unwrap();
-    for s in &vs.samples {
-        let _ = sink.sample(s).unwrap();
-    }
-    for s in &vs.steps {
-        let _ = sink.step(s).unwrap();
-    }
-    for e in &vs.events {
-        let _ = sink.event(e).unwrap();
-    }
-    sink.finish(report).unwrap();
+    std::fs::write(path, common::write_mcap(p, vs, report, &McapOptions { encoding, ..Default::default() })).unwrap();
 }
 
 fn write_csv(path: &Path, vs: &VecSink, report: &integrate::Report) {

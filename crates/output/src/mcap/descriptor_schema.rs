@@ -14,7 +14,7 @@
 //! `.number = 2`); `FieldDescriptorProto.name = 1`, `.number = 3`, `.label = 4`,
 //! `.type = 5`, `.type_name = 6`.
 
-use crate::read::wire::{fields, WireValue};
+use crate::read::wire::{fields, text, text_field, WireValue};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 
@@ -33,10 +33,6 @@ struct Types {
     messages: BTreeMap<String, Vec<FieldDef>>,
     /// Enum value names and numbers.
     enums: BTreeMap<String, Vec<(String, i64)>>,
-}
-
-fn text(b: &[u8]) -> Result<String, String> {
-    String::from_utf8(b.to_vec()).map_err(|_| "a name in the descriptor is not UTF-8".to_string())
 }
 
 fn enum_def(types: &mut Types, scope: &str, b: &[u8]) -> Result<(), String> {
@@ -64,14 +60,7 @@ fn enum_def(types: &mut Types, scope: &str, b: &[u8]) -> Result<(), String> {
 
 fn message_def(types: &mut Types, scope: &str, b: &[u8]) -> Result<(), String> {
     let parts = fields(b)?;
-    let name = parts
-        .iter()
-        .find_map(|(n, v)| match (n, v) {
-            (1, WireValue::Bytes(s)) => Some(text(s)),
-            _ => None,
-        })
-        .transpose()?
-        .unwrap_or_default();
+    let name = text_field(&parts, 1)?.unwrap_or_default();
     let full = format!("{scope}.{name}");
     let mut defs = Vec::new();
     for (n, v) in &parts {
@@ -103,14 +92,7 @@ fn parse(set: &[u8]) -> Result<Types, String> {
     for (n, file) in fields(set)? {
         let (1, WireValue::Bytes(file)) = (n, file) else { continue };
         let parts = fields(file)?;
-        let package = parts
-            .iter()
-            .find_map(|(n, v)| match (n, v) {
-                (2, WireValue::Bytes(s)) => Some(text(s)),
-                _ => None,
-            })
-            .transpose()?
-            .unwrap_or_default();
+        let package = text_field(&parts, 2)?.unwrap_or_default();
         let scope = if package.is_empty() { String::new() } else { format!(".{package}") };
         for (n, v) in &parts {
             match (n, v) {

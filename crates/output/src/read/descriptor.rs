@@ -6,7 +6,7 @@
 //! `FileDescriptorProto.package = 2`, `.message_type = 4`; `DescriptorProto.name = 1`,
 //! `.field = 2`; `FieldDescriptorProto.name = 1`, `.number = 3`, `.type = 5`.
 
-use super::wire::{fields, WireValue};
+use super::wire::{fields, text, text_field, WireValue};
 use serde_json::{Number, Value};
 
 /// `FieldDescriptorProto.Type` values sedof writes.
@@ -38,10 +38,6 @@ pub(crate) struct MessageDesc {
     pub fields: Vec<FieldDesc>,
 }
 
-fn text(b: &[u8]) -> Result<String, String> {
-    String::from_utf8(b.to_vec()).map_err(|_| "a name in the descriptor is not UTF-8".to_string())
-}
-
 fn field_desc(b: &[u8]) -> Result<FieldDesc, String> {
     let mut fd = FieldDesc { number: 0, name: String::new(), ty: 0, repeated: false };
     for (n, v) in fields(b)? {
@@ -61,14 +57,7 @@ pub(crate) fn find_message(set: &[u8], full_name: &str) -> Result<MessageDesc, S
     for (n, file) in fields(set)? {
         let (1, WireValue::Bytes(file)) = (n, file) else { continue };
         let parts = fields(file)?;
-        let package = parts
-            .iter()
-            .find_map(|(n, v)| match (n, v) {
-                (2, WireValue::Bytes(s)) => Some(text(s)),
-                _ => None,
-            })
-            .transpose()?
-            .unwrap_or_default();
+        let package = text_field(&parts, 2)?.unwrap_or_default();
         for (n, v) in &parts {
             let (4, WireValue::Bytes(msg)) = (n, v) else { continue };
             let mut name = String::new();

@@ -59,6 +59,9 @@ mod tests {
             for m in mcap::MessageStream::new(&buf).unwrap() {
                 let m = m.unwrap();
                 let s = m.channel.schema.as_ref().unwrap();
+                if !s.name.starts_with("sedof.") {
+                    continue; // the 3D scene is Foxglove's schema, not sedof's flat messages
+                }
                 let got = decode_message(&m.channel.message_encoding, &s.name, &s.data, &m.data).unwrap();
                 let k = seen.entry(m.channel.topic.clone()).or_default();
                 let want = &records[&m.channel.topic][*k];

@@ -29,6 +29,22 @@ pub(crate) fn varint(buf: &mut &[u8]) -> Result<u64, String> {
     Err("a varint is longer than 10 bytes".into())
 }
 
+/// Bytes as UTF-8 text (names in descriptors).
+pub(crate) fn text(b: &[u8]) -> Result<String, String> {
+    String::from_utf8(b.to_vec()).map_err(|_| "a name in the descriptor is not UTF-8".to_string())
+}
+
+/// The text of the first length-delimited field `number` among `parts`, if any.
+pub(crate) fn text_field(parts: &[(u64, WireValue<'_>)], number: u64) -> Result<Option<String>, String> {
+    parts
+        .iter()
+        .find_map(|(n, v)| match (n, v) {
+            (n, WireValue::Bytes(s)) if *n == number => Some(text(s)),
+            _ => None,
+        })
+        .transpose()
+}
+
 /// Appends `v` as a varint (for building descriptors in tests).
 #[cfg(test)]
 pub(crate) fn put_varint(out: &mut Vec<u8>, mut v: u64) {

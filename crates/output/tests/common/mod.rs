@@ -5,6 +5,8 @@ use sedof_core::integrate::{self, Control, Sink, VecSink};
 use sedof_core::problem::{Problem, Sample};
 use sedof_core::scenario::Scenario;
 use sedof_output::csv::CsvSink;
+use sedof_output::mcap::{McapOptions, McapSink};
+use std::io::Cursor;
 
 /// Protocols whose runs together show every quantity defined and undefined: a release
 /// against a mass, a force clamp, and a stretching ramp (where the efficiencies are
@@ -44,4 +46,22 @@ pub fn csv(samples: &[Sample], report: &integrate::Report) -> (Vec<String>, Vec<
     let mut lines = text.lines().map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>());
     let header = lines.next().unwrap();
     (header, lines.collect())
+}
+
+/// The recorded run written as an MCAP file in memory with `opts`.
+#[allow(dead_code)] // not every test file that shares this module uses it
+pub fn write_mcap(p: &Problem, recorded: &VecSink, report: &integrate::Report, opts: &McapOptions) -> Vec<u8> {
+    let mut sink = McapSink::new(Cursor::new(Vec::new()), None, opts).unwrap();
+    sink.begin(p.header()).unwrap();
+    for s in &recorded.samples {
+        let _ = sink.sample(s).unwrap();
+    }
+    for s in &recorded.steps {
+        let _ = sink.step(s).unwrap();
+    }
+    for e in &recorded.events {
+        let _ = sink.event(e).unwrap();
+    }
+    sink.finish(report).unwrap();
+    sink.into_kept().expect("the run is kept")
 }
