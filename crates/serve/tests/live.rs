@@ -10,8 +10,23 @@ use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-const ALL: [&str; 7] =
-    ["/muscle/state", "/muscle/forces", "/muscle/energy", "/protocol", "/solver/step", "/events", "/serve/run"];
+/// Every channel of a run file and the server's own `/serve/run`.
+const ALL: [&str; 9] = [
+    "/muscle/state",
+    "/muscle/forces",
+    "/muscle/energy",
+    "/protocol",
+    "/solver/step",
+    "/events",
+    "/run/info",
+    "/muscle/scene",
+    "/serve/run",
+];
+
+#[test]
+fn all_is_every_channel_of_a_run_file() {
+    assert_eq!(ALL[..ALL.len() - 1], sedof_output::mcap::TOPICS);
+}
 
 fn counts(file: &BTreeMap<String, Vec<(u64, Vec<u8>)>>) -> BTreeMap<String, usize> {
     file.iter().map(|(k, v)| (k.clone(), v.len())).collect()

@@ -125,7 +125,8 @@ impl Client {
                     for ch in v["channels"].as_array().unwrap() {
                         c.channels.insert(ch["topic"].as_str().unwrap().to_string(), ch.clone());
                     }
-                    if c.channels.len() >= 7 {
+                    // Every channel of a run file, and the server's `/serve/run`.
+                    if c.channels.len() > sedof_output::mcap::TOPICS.len() {
                         break;
                     }
                 }
