@@ -251,8 +251,10 @@ impl<'a> Obj<'a> {
         for key in self.map.keys() {
             if !self.seen.iter().any(|s| s == key) {
                 let hint = closest(key, &known).map(|c| format!("did you mean {c:?}? ")).unwrap_or_default();
+                // An empty key is shown as `""` so the issue still names a field.
+                let shown = if key.is_empty() { "\"\"" } else { key.as_str() };
                 issues.push(
-                    &join(&self.path, key),
+                    &join(&self.path, shown),
                     show(&self.map[key]),
                     format!("unknown field ({hint}known here: {})", known.join(", ")),
                 );
