@@ -57,6 +57,16 @@ pub fn summary(scenario: &Scenario, problem: &Problem, report: &Report, wall_tim
     })
 }
 
+/// A number for a JSON document: the value if finite, `null` otherwise (JSON has no
+/// NaN or infinity). The `--json` documents of every command use it.
+pub fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,6 +6,7 @@
 use crate::fit::{rel_diff, FitError, HillFit};
 use crate::Analysis;
 use sedof_core::model::Closure;
+use sedof_core::summary::finite_or_null;
 use serde_json::{json, Value};
 
 fn fit_json(f: &Result<HillFit, FitError>) -> Value {
@@ -31,8 +32,8 @@ pub fn to_json(a: &Analysis, name: &str) -> Value {
         .iter()
         .map(|p| {
             json!({
-                "f_m": finite(p.f_m), "v_m": finite(p.v_m), "mode": p.job.mode.name(), "settled": p.settled,
-                "target": p.job.target, "t": p.t, "spread": finite(p.spread), "kappa_eff": p.kappa_eff, "note": p.note,
+                "f_m": finite_or_null(p.f_m), "v_m": finite_or_null(p.v_m), "mode": p.job.mode.name(), "settled": p.settled,
+                "target": p.job.target, "t": p.t, "spread": finite_or_null(p.spread), "kappa_eff": p.kappa_eff, "note": p.note,
             })
         })
         .collect();
@@ -67,14 +68,6 @@ pub fn to_json(a: &Analysis, name: &str) -> Value {
         "rel_diff": rel,
         "kappa_eff": kappa,
     })
-}
-
-fn finite(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
 }
 
 #[cfg(test)]

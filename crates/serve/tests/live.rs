@@ -11,21 +11,8 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 /// Every channel of a run file and the server's own `/serve/run`.
-const ALL: [&str; 9] = [
-    "/muscle/state",
-    "/muscle/forces",
-    "/muscle/energy",
-    "/protocol",
-    "/solver/step",
-    "/events",
-    "/run/info",
-    "/muscle/scene",
-    "/serve/run",
-];
-
-#[test]
-fn all_is_every_channel_of_a_run_file() {
-    assert_eq!(ALL[..ALL.len() - 1], sedof_output::mcap::TOPICS);
+fn all() -> Vec<&'static str> {
+    sedof_output::mcap::TOPICS.iter().copied().chain(["/serve/run"]).collect()
 }
 
 fn counts(file: &BTreeMap<String, Vec<(u64, Vec<u8>)>>) -> BTreeMap<String, usize> {
@@ -89,7 +76,7 @@ async fn a_subscription_receives_the_run_bit_for_bit() {
         let csv = run_csv(&sc);
         let server = Server::start(sc, 0.0, encoding);
         let mut c = Client::connect(server.addr).await;
-        c.subscribe(&ALL).await;
+        c.subscribe(&all()).await;
         let (head, got) = c.one_run(&counts(&file)).await;
         assert_eq!(head["run"], 1);
         assert_eq!(head["stream"], 1);
@@ -135,7 +122,7 @@ async fn a_parameter_change_yields_a_new_run_that_reflects_it() {
     assert!(by_name.contains_key("protocol.mass") && by_name.contains_key("activation"));
     assert_eq!(list.len(), 10);
 
-    c.subscribe(&ALL).await;
+    c.subscribe(&all()).await;
     let (head, _) = c.one_run(&counts(&file)).await;
     assert_eq!(head["run"], 1);
     c.send(json!({"op": "setParameters", "parameters": [{"name": "muscle.f_ae_max", "value": 40.0, "type": "float64"}], "id": "set"})).await;
@@ -250,7 +237,7 @@ async fn a_client_that_disconnects_mid_run_neither_stops_nor_crashes_the_server(
     // 0.35 s of simulation in 7 s.
     let server = Server::start(sc, 0.05, Encoding::Protobuf);
     let mut a = Client::connect(server.addr).await;
-    a.subscribe(&ALL).await;
+    a.subscribe(&all()).await;
     let mut n = 0;
     while n < 50 {
         if let Got::Data(..) = a.recv().await {
@@ -262,7 +249,7 @@ async fn a_client_that_disconnects_mid_run_neither_stops_nor_crashes_the_server(
     assert!(server.alive());
     // A new client gets the whole run, paced: it takes about duration / speed.
     let mut b = Client::connect(server.addr).await;
-    b.subscribe(&ALL).await;
+    b.subscribe(&all()).await;
     let t0 = Instant::now();
     let (head, got) = b.one_run(&counts(&file)).await;
     let took = t0.elapsed().as_secs_f64();

@@ -3,6 +3,7 @@
 //! check, expected and obtained values (null where not finite), tolerance and verdict.
 
 use crate::{Check, Fault};
+use sedof_core::summary::finite_or_null;
 use serde_json::{json, Value};
 
 /// The `--json` document of a validation outcome.
@@ -11,20 +12,12 @@ pub fn to_json(checks: &[Check], fault: Option<Fault>) -> Value {
     let rows: Vec<_> = checks
         .iter()
         .map(|c| {
-            json!({"group": c.group, "check": c.name, "tests": c.tests, "expected": num(c.expected),
-                   "obtained": num(c.obtained), "tolerance": c.tolerance_text(), "pass": c.pass()})
+            json!({"group": c.group, "check": c.name, "tests": c.tests, "expected": finite_or_null(c.expected),
+                   "obtained": finite_or_null(c.obtained), "tolerance": c.tolerance_text(), "pass": c.pass()})
         })
         .collect();
     json!({"checks": rows, "fault": fault.map(|f| f.name()),
            "passed": failed == 0, "failed": failed, "total": checks.len()})
-}
-
-fn num(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
 }
 
 #[cfg(test)]

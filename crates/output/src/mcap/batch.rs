@@ -10,10 +10,9 @@ use super::chunk::{ChunkBuf, SLOTS};
 use super::encode::Encoders;
 use super::options::Encoding;
 use super::record::MESSAGE_HEAD;
-use super::run_info::Info;
 use super::scene::Frame;
 use sedof_core::integrate::StepRecord;
-use sedof_core::problem::{Event, Sample};
+use sedof_core::problem::{Event, RunHeader, Sample};
 
 /// Estimated encoded bytes of one output sample (four messages), of a step, of an
 /// event and of a scene message (`/run/info` is one message and not counted). JSON: a
@@ -47,7 +46,7 @@ pub(crate) enum Item {
     Step(StepRecord),
     Event(Event),
     /// The `/run/info` message (once, first).
-    Info(Box<Info>),
+    Info(Box<RunHeader>),
     /// A `/muscle/scene` message.
     Scene(Frame),
 }

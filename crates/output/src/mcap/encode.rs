@@ -15,12 +15,12 @@ use super::channels::{self, Field, Get};
 use super::json;
 use super::options::Encoding;
 use super::proto_encode::ProtoEncoders;
-use super::run_info::{Info, INFO};
+use super::run_info::INFO;
 use super::scene::{self, Frame};
 use super::scene_json;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::quantity::Channel;
-use sedof_core::problem::{Event, Sample};
+use sedof_core::problem::{Event, RunHeader, Sample};
 use std::io::Write as _;
 
 /// The eight channels' encoders and their number slots (one set per thread that builds
@@ -33,7 +33,7 @@ pub(crate) struct Encoders {
     pub protocol: Encoder<Sample>,
     pub step: Encoder<StepRecord>,
     pub event: Encoder<Event>,
-    pub info: Encoder<Info>,
+    pub info: Encoder<RunHeader>,
     /// The protobuf encoders, in a protobuf file (the JSON ones are then unused).
     proto: Option<ProtoEncoders>,
 }
@@ -87,7 +87,7 @@ impl Encoders {
     }
 
     /// Appends the `/run/info` message.
-    pub fn info(&mut self, out: &mut Vec<u8>, i: &Info) {
+    pub fn info(&mut self, out: &mut Vec<u8>, i: &RunHeader) {
         match &self.proto {
             Some(p) => p.info.encode(out, i),
             None => self.info.encode(&mut self.numbers, out, i),

@@ -78,7 +78,6 @@ use batch::{Batch, Item, Sizes};
 use chosen::Writer;
 use chunk::SLOTS;
 use pipe::Pipe;
-use run_info::Info;
 use scene::Frame;
 use sedof_core::integrate::{Flow, Report, Sink, StepRecord};
 use sedof_core::problem::{Event, RunHeader, Sample};
@@ -270,7 +269,7 @@ impl<W: Destination> Sink for McapSink<W> {
             width: None,
             seen: 0,
         });
-        let _ = self.put(Item::Info(Box::new(Info::of(run))), 1)?;
+        let _ = self.put(Item::Info(Box::new(run.clone())), 1)?;
         Ok(())
     }
     fn sample(&mut self, s: &Sample) -> io::Result<Flow> {

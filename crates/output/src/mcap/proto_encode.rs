@@ -7,10 +7,10 @@
 
 use super::channels;
 use super::field::{Field, Get};
-use super::run_info::{Info, INFO};
+use super::run_info::INFO;
 use sedof_core::integrate::StepRecord;
 use sedof_core::problem::quantity::Channel;
-use sedof_core::problem::{Event, Sample};
+use sedof_core::problem::{Event, RunHeader, Sample};
 
 /// Writes the protobuf messages of one channel.
 pub(crate) struct ProtoEncoder<T: 'static> {
@@ -108,7 +108,7 @@ pub(crate) struct ProtoEncoders {
     pub sampled: [ProtoEncoder<Sample>; 4],
     pub step: ProtoEncoder<StepRecord>,
     pub event: ProtoEncoder<Event>,
-    pub info: ProtoEncoder<Info>,
+    pub info: ProtoEncoder<RunHeader>,
 }
 
 impl ProtoEncoders {
