@@ -63,6 +63,11 @@ pub struct HillArgs {
     /// Override a scenario field by its dotted path (as in `sedof run`). Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
+    /// Sweep steady isovelocity lengthening ramps instead (issue 22): the eccentric
+    /// force-velocity curve beside its closed form, its plateau and the slope ratio at
+    /// v = 0 (`--points` ramps; table or `--json`; `-o` and `--mode` do not apply).
+    #[arg(long)]
+    pub lengthening: bool,
 }
 
 /// Runs `sedof hill`.
@@ -92,7 +97,13 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
         ))
     })?;
     let (scenario, _, _) = load::problem(&args.scenario, &args.sets)?;
-    let n_runs = if selection == Selection::Both { 2 * args.points } else { args.points };
+    let n_runs = if args.lengthening {
+        args.points + 2
+    } else if selection == Selection::Both {
+        2 * args.points
+    } else {
+        args.points
+    };
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(n_runs as u64);
         b.set_style(
@@ -109,6 +120,14 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
     };
     let threads = args.threads.unwrap_or_else(sweep::default_threads);
+    if args.lengthening {
+        let plan = super::hill_lengthening::Plan { points: args.points, threads, json: args.json };
+        let done = super::hill_lengthening::run(&args.scenario, &scenario, plan, &settle, cancel, &tick);
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
+        return done;
+    }
     let opts = Options {
         selection,
         points: args.points,

@@ -4,6 +4,7 @@ pub mod analytic;
 pub mod compare;
 pub mod fit;
 pub mod hill;
+pub mod hill_lengthening;
 pub mod inspect;
 pub mod load;
 pub mod paper;

@@ -13,14 +13,21 @@ use serde_json::{json, Value};
 pub fn summary(scenario: &Scenario, problem: &Problem, report: &Report, wall_time_s: f64) -> Value {
     let fin = report.last.map(|l| {
         let m = l.state;
-        json!({
+        let mut fin = json!({
             "t": m.t, "q": m.q, "l_m": m.l_m, "l_se": m.l_se, "l_ae": m.l_ae,
             "v_m": m.v_m, "v_se": m.v_se, "v_ae": m.v_ae,
             "f_m": m.f_m, "f_se": m.f_se, "f_ae": m.f_ae, "f_pde": m.f_pde, "f_sde": m.f_sde,
             "kappa_eff": l.kappa_eff,
             "w_m": l.w_m, "w_ae": l.w_ae, "q_pde": l.q_pde, "q_sde": l.q_sde,
             "e_se": l.e_se, "q_events": l.q_events,
-        })
+        });
+        // Issue 22: the PEE's force and energy only where there is one, so that the
+        // summary of every other run keeps its shape.
+        if problem.muscle().parallel.is_some() {
+            fin["f_pee"] = json!(m.f_pee);
+            fin["e_pee"] = json!(l.e_pee);
+        }
+        fin
     });
     let (status, error) = match &report.outcome {
         Ok(()) => ("completed", Value::Null),

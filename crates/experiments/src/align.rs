@@ -5,7 +5,9 @@
 //!   elastic element, so the passive force a long muscle carries before stimulation cannot
 //!   be produced; it is removed from the measured force as a constant baseline: the mean
 //!   of the measured samples before the stimulus onset (the first rise of the scenario's
-//!   activation or excitation), or 0 when the record starts after the onset.
+//!   activation or excitation), or 0 when the record starts after the onset. A scenario
+//!   with a parallel elastic element (`muscle.parallel`, issue 22) produces the passive
+//!   force itself: its record is compared as measured, without a baseline.
 //! * **Concentric** records are `v(t)` with `t = 0` at the release; the simulated
 //!   shortening velocity `-dl_M/dt` is read at `t_release + t`.
 //! * **Quick-release** records are phase-plane curves `F_M(v)` without a time axis. Each
@@ -150,7 +152,12 @@ pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> 
             check_duration(data.kind, duration, needed)?;
             let onset = al.onset.unwrap_or(f64::INFINITY);
             let before: Vec<f64> = data.points.iter().filter(|p| p.0 < onset).map(|p| p.1).collect();
-            let baseline = if before.is_empty() { 0.0 } else { before.iter().sum::<f64>() / before.len() as f64 };
+            let passive_modelled = trace.scenario.muscle().parallel.is_some();
+            let baseline = if before.is_empty() || passive_modelled {
+                0.0
+            } else {
+                before.iter().sum::<f64>() / before.len() as f64
+            };
             let pts: Vec<Point> = data
                 .points
                 .iter()
@@ -330,6 +337,32 @@ mod tests {
         let iso = Dataset::parse("i100.dat".as_ref(), "time\tforce\n0\t1\n0.1\t2\n").unwrap();
         let e = compare(&tr, &iso).unwrap_err().to_string();
         assert!(e.contains("needs protocol.type = \"isometric\""), "{e}");
+    }
+
+    /// Issue 22: the passive baseline is removed only when the model has no PEE to make it.
+    #[test]
+    fn a_muscle_with_a_pee_is_compared_without_the_baseline() {
+        use crate::data::Dataset;
+        use sedof_core::integrate::Control;
+        let mut v = serde_json::json!({
+            "name": "t", "duration": 0.2, "output": {"rate": 1000},
+            "muscle": {"f_ae_max": 30, "d_pde_max": 1000, "r_pde": 0.2,
+                       "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000}},
+            "activation": {"type": "steps", "points": [[0.0, 0.0], [0.1, 1.0]]},
+            "protocol": {"type": "isometric", "length": 0.066}
+        });
+        // A record with 20 N passive force before the onset at 0.1 s.
+        let rec = Dataset::parse("i110.dat".as_ref(), "time\tforce\n0.01\t20\n0.05\t20\n0.15\t50\n").unwrap();
+        let without = compare(&crate::sim::simulate(&v, &Control::default()).unwrap(), &rec).unwrap();
+        assert_eq!(without.baseline, 20.0);
+        assert_eq!(without.points[0].measured, 0.0);
+        v["muscle"]["parallel"] = serde_json::json!({"law": "linear", "slack_length": 0.05, "stiffness": 8000});
+        let trace = crate::sim::simulate(&v, &Control::default()).unwrap();
+        let with = compare(&trace, &rec).unwrap();
+        assert_eq!(with.baseline, 0.0);
+        assert_eq!(with.points[0].measured, 20.0);
+        // The model's passive force (0 before the onset without a PEE) is compared as is.
+        assert!(with.points[0].simulated > 10.0, "{}", with.points[0].simulated);
     }
 
     #[test]

@@ -28,6 +28,7 @@
 pub mod closed_forms;
 pub mod fit;
 pub mod kappa;
+pub mod lengthening;
 pub mod record;
 pub mod report;
 pub mod sweep;

@@ -124,11 +124,12 @@ mod tests {
         assert!(
             h.contains(",f_m [N],")
                 && h.contains(",d_pde [N*s/m],")
-                && h.ends_with(",se_share [1],ae_rate [W],ae_efficiency [1]"),
+                && h.ends_with(",se_share [1],ae_rate [W],ae_efficiency [1],f_pee [N],p_pee [W],e_pee [J]"),
             "{h}"
         );
-        assert_eq!(h.split(',').count(), 38);
-        assert_eq!(row(&Sample::default()).len(), 38);
+        // 38 before issue 22, whose three PEE columns come last.
+        assert_eq!(h.split(',').count(), 41);
+        assert_eq!(row(&Sample::default()).len(), 41);
     }
 
     #[test]

@@ -250,7 +250,7 @@ impl<'a> Driver<'a> {
 
     fn emit(&mut self, mut s: Sample, tk: f64) -> Result<(), RunError> {
         s.state.t = tk;
-        let term = [s.w_m, s.w_ae, s.q_pde, s.q_sde, s.e_se - self.p.e_se0(), s.q_events]
+        let term = [s.w_m, s.w_ae, s.q_pde, s.q_sde, s.e_se - self.p.e_se0(), s.q_events, s.e_pee - self.p.e_pee0()]
             .iter()
             .fold(0.0f64, |m, x| m.max(x.abs()));
         self.max_term = self.max_term.max(term);

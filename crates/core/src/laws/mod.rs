@@ -1,20 +1,25 @@
-//! Force laws of the three elements (paper Fig. 1).
+//! Force laws of the three elements (paper Fig. 1) and of the optional parallel elastic
+//! element (issue 22).
 //!
 //! Each law is a small trait with the value, its slope and, for elastic laws, the stored
 //! energy and the inverse. Every implementation is property-tested: the slope against a
 //! central finite difference, the energy against a quadrature of the force.
 //!
-//! The concrete laws the scenario format knows are collected in [`ForceLengthLaw`] and
-//! [`SerialLaw`]; library users who need another shape implement the trait and wrap it in
+//! The concrete laws the scenario format knows are collected in [`ForceLengthLaw`],
+//! [`SerialLaw`], [`ParallelLaw`]; library users who need another shape implement the trait and wrap it in
 //! the `Custom` variant.
 
 mod damping;
+mod eccentric;
 mod force_length;
+mod parallel;
 mod serial;
 mod table;
 
 pub use damping::{ParallelDamper, SerialDamper};
+pub use eccentric::EccentricDamping;
 pub use force_length::{Bell, BellLimb, ForceLength, ForceLengthLaw, LinearForceLength};
+pub use parallel::{ExponentialParallel, LinearParallel, ParallelElastic, ParallelLaw, PowerParallel};
 pub use serial::{LinearSerial, SerialElastic, SerialLaw, ToeLinear};
 pub use table::{Interpolation, Table};
 

@@ -11,7 +11,9 @@
 pub mod activation;
 
 use crate::analytic::HillParams;
-use crate::laws::{ForceLength, ForceLengthLaw, ParallelDamper, SerialDamper, SerialLaw};
+use crate::laws::{
+    EccentricDamping, ForceLength, ForceLengthLaw, ParallelDamper, ParallelElastic, ParallelLaw, SerialDamper, SerialLaw,
+};
 
 /// How the internal degree of freedom `l_SE` is closed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +56,12 @@ pub struct Muscle {
     /// Maintenance heat coefficient `c_h0` of Eq. (22); `None` means the default of
     /// [`Muscle::c_h0`].
     pub c_h0: Option<f64>,
+    /// Optional parallel elastic element beside AE and PDE (issue 22); `None` is the
+    /// paper's three-element model.
+    pub parallel: Option<ParallelLaw>,
+    /// Optional bounded eccentric branch of the PDE for `dl_AE/dt > 0` (issue 22);
+    /// `None` is Eq. (4) on both sides.
+    pub eccentric: Option<EccentricDamping>,
 }
 
 impl Muscle {
@@ -61,6 +69,18 @@ impl Muscle {
     #[inline]
     pub fn f_m0(&self, q: f64, l_ae: f64) -> f64 {
         q * self.f_ae_max * self.force_length.value(l_ae)
+    }
+
+    /// Force of the parallel elastic element at AE length `l_ae` in N (0 without one).
+    #[inline]
+    pub fn f_pee(&self, l_ae: f64) -> f64 {
+        self.parallel.as_ref().map_or(0.0, |p| p.force(l_ae))
+    }
+
+    /// Energy stored in the parallel elastic element at AE length `l_ae` in J (0 without
+    /// one).
+    pub fn e_pee(&self, l_ae: f64) -> f64 {
+        self.parallel.as_ref().map_or(0.0, |p| p.energy(l_ae))
     }
 
     /// The closed-form Hill parameters this muscle implies (closure's kappa).

@@ -5,14 +5,18 @@
 //! logged is exactly what was integrated. No allocation, no branching on event times.
 //!
 //! Equilibrium closure, kinematic or inertial outer end (Eq. C.1):
-//! `dl_SE/dt = dl_M/dt + (F_AE - F_SE) / d_PDE(F_SE)`.
+//! `dl_SE/dt = dl_M/dt + (F_AE - F_SE) / d_PDE(F_SE)`. With a parallel elastic element
+//! (issue 22) the AE and PDE carry `G = F_SE - F_PEE(l_AE)` instead of `F_SE`:
+//! `dl_SE/dt = dl_M/dt + (F_AE - G) / d_PDE(max(G, 0))` (derivation in `docs/model.md`);
+//! without one `G = F_SE` exactly, so the paper's model is computed bit for bit.
 //! With serial damping, `F_M = F_SE + d_SE · dl_SE/dt = F_AE + d_PDE(F_M) · (dl_M/dt -
 //! dl_SE/dt)` is a quadratic in `dl_SE/dt` (see `docs/model.md`), solved for the root
 //! that tends to Eq. (C.1) as `d_SE -> 0`.
-//! Force clamp: `dl_AE/dt = (F_M - F_AE) / d_PDE(F_M)`; with serial damping `l_SE` is a
+//! Force clamp: `dl_AE/dt = (F_M - F_PEE - F_AE) / d_PDE(F_M - F_PEE)`; with serial damping `l_SE` is a
 //! state too, `dl_SE/dt = (F_M - F_SE) / d_SE`.
 //! Gearing closure: `F_M` from Eq. (9) (given velocity) or `dl_M/dt` from Eq. (11)
-//! (given force), `dl_SE/dt = kappa · dl_M/dt`, `F_AE` from Eq. (6).
+//! (given force), `dl_SE/dt = kappa · dl_M/dt`, `F_AE` from Eq. (6); with a PEE, Eqs. (9)
+//! and (11) hold for the AE-PDE force `F_M - F_PEE(l_AE)`.
 
 use super::layout::Layout;
 use super::{Mechanics, Phase, Problem};
@@ -53,6 +57,8 @@ pub struct Snapshot {
     pub f_pde: f64,
     /// PDE coefficient in N·s/m.
     pub d_pde: f64,
+    /// Parallel elastic element force `F_PEE(l_AE)` in N (0 without one).
+    pub f_pee: f64,
     /// Serial damper force in N (0 without one).
     pub f_sde: f64,
     /// Serial damper coefficient in N·s/m (0 without one).
@@ -118,11 +124,19 @@ impl Problem {
         let m = &self.muscle;
         s.f_ae = s.f_m0;
         s.f_se = m.serial.force(s.l_se);
+        s.f_pee = m.f_pee(s.l_ae);
         match (ph.mech, m.serial_damping) {
             (Mechanics::ForceClamp { force, .. }, sde) => {
                 s.f_m = force;
-                s.d_pde = m.pde.coefficient(force);
-                s.v_ae = (force - s.f_ae) / s.d_pde;
+                // The force AE and PDE carry; `force` itself without a PEE (x - 0 = x).
+                let g = force - s.f_pee;
+                match &m.eccentric {
+                    None => {
+                        s.d_pde = m.pde.coefficient(g.max(0.0));
+                        s.v_ae = (g - s.f_ae) / s.d_pde;
+                    }
+                    Some(e) => (s.v_ae, s.d_pde) = e.ae_velocity(&m.pde, g, s.f_ae),
+                }
                 if let Some(sde) = sde {
                     s.d_se = sde.coefficient(s.f_ae);
                     s.v_se = (force - s.f_se) / s.d_se;
@@ -131,9 +145,22 @@ impl Problem {
                 s.v_m = s.v_ae + s.v_se;
             }
             (_, None) => {
-                // Eq. (C.1).
-                s.d_pde = m.pde.coefficient(s.f_se);
-                s.v_se = s.v_m + (s.f_ae - s.f_se) / s.d_pde;
+                // Eq. (C.1), with the AE-PDE force G = F_SE - F_PEE as Eq. (4)'s argument
+                // (floored at 0: a PEE that outpulls the SE compresses AE and PDE, and the
+                // damper keeps its passive coefficient D_PDE,max · R_PDE there).
+                let g = s.f_se - s.f_pee;
+                match &m.eccentric {
+                    None => {
+                        s.d_pde = m.pde.coefficient(g.max(0.0));
+                        s.v_se = s.v_m + (s.f_ae - g) / s.d_pde;
+                    }
+                    Some(e) => {
+                        // The bounded eccentric branch where the AE lengthens (G > F_AE).
+                        let (v_ae, d) = e.ae_velocity(&m.pde, g, s.f_ae);
+                        s.d_pde = d;
+                        s.v_se = s.v_m - v_ae;
+                    }
+                }
                 s.v_ae = s.v_m - s.v_se;
                 s.f_m = s.f_se;
             }
@@ -169,23 +196,32 @@ impl Problem {
 
     fn gearing(&self, ph: &Phase, kappa: f64, s: &mut Snapshot) {
         let hill = self.hill;
-        match ph.mech {
+        s.f_pee = self.muscle.f_pee(s.l_ae);
+        // `g`: the force of AE and PDE, F_M - F_PEE (F_M itself without a PEE).
+        let g = match ph.mech {
             Mechanics::ForceClamp { force, .. } => {
                 s.f_m = force;
-                s.v_m = hill.velocity(force, s.f_m0); // Eq. (11)
+                let g = force - s.f_pee;
+                s.v_m = hill.velocity(g, s.f_m0); // Eq. (11)
+                g
             }
             _ => {
                 // Eq. (9); validation keeps kinematic runs below B, an inertial run that
                 // passes it has no finite force (NaN: the step is rejected).
-                s.f_m = hill.force(s.v_m, s.f_m0).unwrap_or(f64::NAN);
+                let g = hill.force(s.v_m, s.f_m0).unwrap_or(f64::NAN);
+                s.f_m = match self.muscle.parallel {
+                    None => g,
+                    Some(_) => g + s.f_pee,
+                };
+                g
             }
-        }
+        };
         s.v_se = kappa * s.v_m;
         s.v_ae = s.v_m - s.v_se;
         s.f_ae = hill.f_ae(s.v_m, s.f_m0); // Eq. (6)
         s.f_se = s.f_m;
-        s.d_pde = self.muscle.pde.coefficient(s.f_m);
-        s.f_pde = s.f_m - s.f_ae;
+        s.d_pde = self.muscle.pde.coefficient(g);
+        s.f_pde = g - s.f_ae;
     }
 
     /// The state derivative `dy/dt` at `(t, y)`, written into `dy`.

@@ -6,6 +6,8 @@
 //! `event.rs` and `error.rs` the types they hand out, `eval.rs` the right-hand side,
 //! `sample.rs` the output samples, `limits.rs` the diagnosis of impossible states.
 
+#[cfg(test)]
+mod eccentric_tests;
 mod error;
 mod eval;
 mod event;
@@ -13,6 +15,8 @@ mod event_kind;
 mod header;
 mod layout;
 mod limits;
+#[cfg(test)]
+mod parallel_tests;
 mod phase;
 pub mod quantity;
 mod sample;

@@ -132,7 +132,7 @@ const CSV: Home = Home::CsvOnly;
 const INPUT: &str = "Input signal: neural excitation u with activation dynamics, else equal to q";
 
 /// Every quantity a [`Sample`] carries, in CSV order (see the module documentation).
-pub const QUANTITIES: [Quantity; 41] = [
+pub const QUANTITIES: [Quantity; 44] = [
     num("t", "s", TIME, "Simulation time", |s| s.state.t),
     num("q", "1", STATE, "Activation q in [0, 1]", |s| s.state.q).also(Channel::Protocol),
     num("u", "1", STATE, INPUT, |s| s.state.u).also(Channel::Protocol),
@@ -195,7 +195,7 @@ pub const QUANTITIES: [Quantity; 41] = [
         "residual",
         "J",
         ENERGY,
-        "Energy-balance residual W_M - (W_AE + Q_PDE + Q_SDE + (E_SE - E_SE(0)) + Q_events); 0 up to solver error",
+        "Energy-balance residual W_M - (W_AE + Q_PDE + Q_SDE + (E_SE - E_SE(0)) + (E_PEE - E_PEE(0)) + Q_events); 0 up to solver error",
         |s| s.residual,
     ),
     num("h0", "W", ENERGY, "Maintenance heat rate h_0 (Eq. 22) scaled by q * f_L(l_AE)", |s| s.h0),
@@ -229,6 +229,11 @@ pub const QUANTITIES: [Quantity; 41] = [
         "AE-side efficiency -F_M * dl_AE/dt / H_AE (work the contractile side delivers into the SE); absent unless that work is positive",
         |s| s.ae_efficiency,
     ),
+    // Issue 22, last so that every older column and field keeps its place (0 without a
+    // parallel elastic element; see docs/model.md, "Parallel elastic element").
+    num("f_pee", "N", FORCES, "Parallel elastic element force F_PEE(l_AE) (0 without a PEE)", |s| s.state.f_pee),
+    num("p_pee", "W", ENERGY, "Parallel elastic element power F_PEE * dl_AE/dt = dE_PEE/dt (0 without a PEE)", |s| s.p_pee),
+    num("e_pee", "J", ENERGY, "Energy stored in the parallel elastic element (0 without a PEE)", |s| s.e_pee),
 ];
 
 /// The quantity named `name`.

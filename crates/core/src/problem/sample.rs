@@ -1,5 +1,6 @@
 //! One output sample: the snapshot plus energetics (paper Section 3.2) and the running
-//! energy balance `W_M = W_AE + Q_PDE + Q_SDE + ΔE_SE + Q_events`.
+//! energy balance `W_M = W_AE + Q_PDE + Q_SDE + ΔE_SE + ΔE_PEE + Q_events` (`ΔE_PEE = 0`
+//! without a parallel elastic element).
 
 use super::eval::{se_energy, Snapshot};
 use super::{Event, Mechanics, Phase, Problem};
@@ -52,6 +53,10 @@ pub struct Sample {
     pub p_sde: f64,
     /// Stored SE energy in J.
     pub e_se: f64,
+    /// `P_PEE = F_PEE · dl_AE/dt = dE_PEE/dt` in W (0 without a PEE).
+    pub p_pee: f64,
+    /// Energy stored in the parallel elastic element in J (0 without a PEE).
+    pub e_pee: f64,
     /// `W_M` including event work, in J.
     pub w_m: f64,
     /// `W_AE` in J.
@@ -66,7 +71,7 @@ pub struct Sample {
     /// the mechanical balance (`residual`); with `Q_PDE + Q_SDE` it is the heat of
     /// Eq. (20) released so far, so `∫ H dt = -∫ P_M dt + Q_PDE + Q_SDE + Q_h0`.
     pub q_h0: f64,
-    /// `W_M - (W_AE + Q_PDE + Q_SDE + ΔE_SE + Q_events)` in J.
+    /// `W_M - (W_AE + Q_PDE + Q_SDE + ΔE_SE + ΔE_PEE + Q_events)` in J.
     pub residual: f64,
     /// Maintenance heat rate `h_0 = c_h0 · F_AE,max · l_M,max · q · f_L(l_AE)` in W.
     pub h0: f64,
@@ -111,7 +116,12 @@ impl Problem {
         let w_ae = y[lay.w_ae];
         let q_pde = y[lay.q_pde];
         let q_sde = lay.q_sde.map_or(0.0, |i| y[i]);
-        let residual = w_m - (w_ae + q_pde + q_sde + (e_se - self.e_se0()) + ev.loss);
+        let e_pee = self.muscle.e_pee(s.l_ae);
+        // Without a PEE the paper's balance exactly (no `+ 0.0` that could turn a -0 into 0).
+        let residual = match self.muscle.parallel {
+            None => w_m - (w_ae + q_pde + q_sde + (e_se - self.e_se0()) + ev.loss),
+            Some(_) => w_m - (w_ae + q_pde + q_sde + (e_se - self.e_se0()) + (e_pee - self.e_pee0()) + ev.loss),
+        };
         let p_m = s.f_m * s.v_m;
         let p_pde = s.d_pde * s.v_ae * s.v_ae;
         let p_sde = s.d_se * s.v_se * s.v_se;
@@ -142,6 +152,8 @@ impl Problem {
             p_se,
             p_sde,
             e_se,
+            p_pee: s.f_pee * s.v_ae,
+            e_pee,
             w_m,
             w_ae,
             q_pde,

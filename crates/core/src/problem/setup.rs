@@ -37,6 +37,7 @@ pub struct Problem {
     pub(crate) v_max: f64,
     pub(crate) c_h0: f64,
     e_se0: f64,
+    e_pee0: f64,
 }
 
 impl Problem {
@@ -71,6 +72,7 @@ impl Problem {
             v_max,
             c_h0,
             e_se0: 0.0,
+            e_pee0: 0.0,
         };
         p.set_initial_state(scenario.initial().l_se)?;
         Ok(p)
@@ -143,6 +145,11 @@ impl Problem {
         self.e_se0
     }
 
+    /// Parallel elastic element energy at `t = 0` in J (0 without one).
+    pub fn e_pee0(&self) -> f64 {
+        self.e_pee0
+    }
+
     /// The closed-form Hill parameters of the muscle (closure kappa).
     pub fn hill(&self) -> HillParams {
         self.hill
@@ -201,15 +208,21 @@ impl Problem {
             Some(_) => 0.0,
             None => self.muscle.serial.energy(l_se),
         };
+        self.e_pee0 = self.muscle.e_pee(l_m - l_se);
         self.initial_phase = Phase { t0: 0.0, mech, input, layout };
         self.initial = y;
         Ok(())
     }
 
-    /// Solves `F_SE(l_SE) = F_AE(q, l_M - l_SE)` on `(slack, l_M)` by bisection.
+    /// Solves `F_SE(l_SE) = F_AE(q, l_M - l_SE) + F_PEE(l_M - l_SE)` on `(slack, l_M)` by
+    /// bisection (the PEE term is 0 without one).
     fn equilibrium_l_se(&self, l_m: f64, q_of: &dyn Fn(f64) -> f64) -> Result<f64, SetupError> {
         let m = &self.muscle;
-        let f_ae = |l_ae: f64| q_of(l_ae) * m.f_ae_max * m.force_length.value(l_ae);
+        let active = |l_ae: f64| q_of(l_ae) * m.f_ae_max * m.force_length.value(l_ae);
+        let f_ae = |l_ae: f64| match &m.parallel {
+            None => active(l_ae),
+            Some(_) => active(l_ae) + m.f_pee(l_ae),
+        };
         let slack = m.serial.slack_length();
         let g = |l_se: f64| m.serial.force(l_se) - f_ae(l_m - l_se);
         if f_ae(l_m - slack) <= 0.0 {

@@ -3,10 +3,13 @@
 
 use super::options::{grid_count, Initial, Method, OutputOptions, SolverOptions};
 use super::protocol::Protocol;
+use super::check_eccentric::eccentric;
+use super::check_parallel::parallel;
+use super::check_table::{interpolation, table_points};
 use super::read::{join, number, pairs, show, Issue, Issues, Obj, Rule};
 use crate::analytic::HillParams;
 use crate::laws::{
-    Bell, BellLimb, ForceLength, ForceLengthLaw, Interpolation, LinearForceLength, LinearSerial, ParallelDamper,
+    Bell, BellLimb, ForceLength, ForceLengthLaw, LinearForceLength, LinearSerial, ParallelDamper,
     SerialDamper, SerialLaw, Table, ToeLinear,
 };
 use crate::model::activation::{ActivationDynamics, Drive, Hatze, Signal};
@@ -156,7 +159,34 @@ fn muscle(v: &Value, is: &mut Issues) -> Option<Muscle> {
         Some(s) => serial_damping(s, f_ae_max, is).map(Some),
     };
     let c_h0 = o.opt_num("c_h0", Rule::NonNegative, is);
+    let parallel = match o.get("parallel") {
+        None => Some(None),
+        Some(p) => parallel(p, is).map(Some),
+    };
+    let eccentric = match o.get("eccentric") {
+        None => Some(None),
+        Some(e) => eccentric(e, d_pde_max, is).map(Some),
+    };
     o.finish(is);
+    if let Some(Some(_)) = &eccentric {
+        let other = match (&closure, &serial_damping) {
+            (Some(Closure::Gearing { .. }), _) => Some("the gearing closure (Eq. 9 sets both sides of its curve)"),
+            (_, Some(Some(_))) => Some("muscle.serial_damping (its force balance is solved with Eq. 4 on both sides)"),
+            _ => None,
+        };
+        if let Some(other) = other {
+            is.push("muscle.eccentric", "{...}", format!("is for the equilibrium closure without serial damping, not with {other}"));
+            return None;
+        }
+    }
+    if let (Some(Some(_)), Some(Some(_))) = (&parallel, &serial_damping) {
+        is.push(
+            "muscle.parallel",
+            "{...}",
+            "is not available together with muscle.serial_damping (the damped SE's force balance is solved without a PEE; see docs/model.md)",
+        );
+        return None;
+    }
     if let (Some(Closure::Gearing { .. }), Some(Some(_))) = (&closure, &serial_damping) {
         is.push(
             "muscle.serial_damping",
@@ -174,6 +204,8 @@ fn muscle(v: &Value, is: &mut Issues) -> Option<Muscle> {
         closure: closure?,
         serial_damping: serial_damping?,
         c_h0: c_h0.ok()?,
+        parallel: parallel?,
+        eccentric: eccentric?,
     })
 }
 
@@ -200,39 +232,6 @@ fn closure(v: &Value, is: &mut Issues) -> Option<Closure> {
     };
     o.finish(is);
     out
-}
-
-fn interpolation(o: &mut Obj, is: &mut Issues) -> Option<Interpolation> {
-    match o.get("interpolation") {
-        None => Some(Interpolation::Cubic),
-        Some(Value::String(s)) if s == "cubic" => Some(Interpolation::Cubic),
-        Some(Value::String(s)) if s == "linear" => Some(Interpolation::Linear),
-        Some(other) => {
-            is.push(&o.path_of("interpolation"), show(other), "must be \"cubic\" or \"linear\"");
-            None
-        }
-    }
-}
-
-/// Points of a table: at least two, strictly increasing abscissae.
-fn table_points(o: &mut Obj, is: &mut Issues) -> Option<Vec<(f64, f64)>> {
-    let path = o.path_of("points");
-    let pts = pairs(o.require("points", is)?, &path, is)?;
-    if pts.len() < 2 {
-        is.push(&path, format!("{} point(s)", pts.len()), "a table needs at least 2 points");
-        return None;
-    }
-    for (i, w) in pts.windows(2).enumerate() {
-        if w[1].0 <= w[0].0 {
-            is.push(
-                &format!("{path}.{}.0", i + 1),
-                w[1].0,
-                format!("lengths must increase strictly (previous {})", w[0].0),
-            );
-            return None;
-        }
-    }
-    Some(pts)
 }
 
 fn force_length(v: &Value, is: &mut Issues) -> Option<ForceLengthLaw> {
@@ -728,6 +727,8 @@ fn cross_checks(m: &Muscle, p: &Protocol, is: &mut Issues, warnings: &mut Vec<St
                     v,
                     format!("lengthens at {v} m/s, at or beyond B = {b:.6} m/s (Eq. 14), where Eq. (9) has no finite force"),
                 ),
+                // With the eccentric branch the force stays finite at every speed.
+                Closure::Equilibrium if m.eccentric.is_some() => {}
                 Closure::Equilibrium => warnings.push(format!(
                     "{path} = {v}: lengthening at or beyond B = {b:.6} m/s (Eq. 14); the equilibrium closure has no steady state there and its force grows without bound"
                 )),

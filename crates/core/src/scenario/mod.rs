@@ -15,6 +15,9 @@
 //! `protocol.rs`, `checked.rs` and `error.rs`.
 
 mod check;
+mod check_eccentric;
+mod check_parallel;
+mod check_table;
 mod checked;
 mod error;
 mod options;

@@ -7,7 +7,8 @@
 //!
 //! * times of events (`activation.points`, `protocol.steps`, `protocol.release`, ...)
 //!   must increase strictly and lie within `duration`;
-//! * table abscissae must increase strictly, and SE table forces too;
+//! * table abscissae must increase strictly, and SE and PEE table forces too;
+//! * `muscle.parallel` and `muscle.serial_damping` exclude each other;
 //! * the initial muscle length must exceed the SE slack length, `initial.l_se` must be
 //!   below it, and `duration · output.rate` may give at most 2e8 samples;
 //! * a gearing run may not lengthen at or beyond `B` of Eq. (14).
@@ -197,6 +198,53 @@ fn serial() -> Value {
     })
 }
 
+fn parallel() -> Value {
+    let first = pair(
+        "The first point: [slack length in m (> 0), 0 N].",
+        positive("Slack length in m."),
+        json!({"const": 0, "description": "Force at the slack length: 0 N."}),
+    );
+    let rest = pair(
+        "A point [l_AE in m, F_PEE in N]; lengths and forces increase strictly (checker).",
+        positive("AE length in m."),
+        positive("PEE force in N."),
+    );
+    json!({
+        "description": "Optional parallel elastic element F_PEE(l_AE) beside AE and PDE, in series with the SE (Haeufle et al. 2014): F_SE = F_AE + F_PDE + F_PEE. Zero at and below its slack length. Absent: none (the paper's model). Not with serial_damping. Tagged by `law`.",
+        "oneOf": [
+            variant("law", "linear", "F_PEE = stiffness · (l_AE - slack_length) above slack.",
+                json!({
+                    "slack_length": positive("Slack length in m."),
+                    "stiffness": positive("Stiffness in N/m."),
+                }), &["slack_length", "stiffness"]),
+            variant("law", "power", "Haeufle et al. (2014): F_PEE = stiffness · (l_AE - slack_length)^exponent above slack (exponent 2.5 there).",
+                json!({
+                    "slack_length": positive("Slack length L_PEE,0 in m."),
+                    "stiffness": positive("K_PEE in N/m^exponent."),
+                    "exponent": num("Exponent nu, dimensionless, >= 1.", json!({"minimum": 1})),
+                }), &["slack_length", "stiffness", "exponent"]),
+            variant("law", "exponential", "Thelen (2003): F_PEE = force_at_strain · (exp(shape · e) - 1) / (exp(shape) - 1) with e = (l_AE - slack_length) / (strain · slack_length), above slack (Thelen: strain 0.6, shape 4).",
+                json!({
+                    "slack_length": positive("Slack length in m."),
+                    "force_at_strain": positive("Force in N at the strain `strain`."),
+                    "strain": positive("Strain (l_AE - slack_length) / slack_length at which the force is force_at_strain, dimensionless."),
+                    "shape": positive("Shape factor k_PE, dimensionless."),
+                }), &["slack_length", "force_at_strain", "strain", "shape"]),
+            variant("law", "table", "Interpolated [l_AE, F_PEE] points; the first has zero force and is the slack length; forces increase strictly; beyond the last point the last slope continues.",
+                json!({
+                    "points": {
+                        "type": "array",
+                        "minItems": 2,
+                        "description": "[l_AE in m, F_PEE in N] points, at least 2: the first [slack_length, 0], then lengths and forces strictly increasing (checker).",
+                        "prefixItems": [first],
+                        "items": rest,
+                    },
+                    "interpolation": interpolation(),
+                }), &["points"]),
+        ],
+    })
+}
+
 fn closure() -> Value {
     json!({
         "description": "Closure of the internal degree of freedom l_SE. Tagged by `type`; default equilibrium.",
@@ -228,6 +276,16 @@ fn muscle() -> Value {
                     "r_se": num("Force-independent fraction r_se, dimensionless, in (0, 1].", json!({"exclusiveMinimum": 0, "maximum": 1})),
                 }),
                 &["d_se_max", "r_se"],
+            ),
+            "parallel": parallel(),
+            "eccentric": object(
+                "Optional bounded eccentric branch (issue 22, after Haeufle et al. 2014): while the AE lengthens the PDE uses d_ecc = max(slope_ratio · d_PDE(F_AE) · (1 - (G - F_AE) / ((force_ratio - 1) · F_AE)), damping_floor · d_pde_max), G the force of AE and PDE, so the steady lengthening force tends to force_ratio · F_AE and stays finite at every speed. `{}` selects Haeufle's values. Equilibrium closure without serial damping only.",
+                json!({
+                    "force_ratio": num("Plateau of the lengthening force over the isometric force, F_e, dimensionless, > 1; default 1.5.", json!({"exclusiveMinimum": 1})),
+                    "slope_ratio": positive("Slope of the force-velocity curve just above v = 0 over the slope just below it, S_e, dimensionless; default 2."),
+                    "damping_floor": num("Least damping of a lengthening AE relative to d_pde_max, dimensionless, in (0, 1); default 0.001.", json!({"exclusiveMinimum": 0, "exclusiveMaximum": 1})),
+                }),
+                &[],
             ),
             "c_h0": non_negative("Maintenance-heat coefficient c_h0 of Eq. (22), dimensionless; default (kappa/(1-kappa))² under gearing (kappa > 0), (r_pde/(1-r_pde))² under the equilibrium closure (Eqs. 23-25)."),
         }),

@@ -43,6 +43,7 @@ macro_rules! shipped {
 
 /// Every shipped scenario, top-level files first, then the sub-folders, each sorted.
 pub const ALL: &[Shipped] = &[
+    shipped!("eccentric-stretch.json"),
     shipped!("gearing-median-piglet.json"),
     shipped!("isometric-tetanus-first-order.json"),
     shipped!("isometric-tetanus-hatze.json"),
@@ -50,6 +51,7 @@ pub const ALL: &[Shipped] = &[
     shipped!("isotonic-clamp.json"),
     shipped!("isovelocity-ramp.json"),
     shipped!("length-steps.json"),
+    shipped!("passive-stretch-pee.json"),
     shipped!("quick-release-ringing.json"),
     shipped!("quick-release-serial-damping.json"),
     shipped!("quick-release.json"),

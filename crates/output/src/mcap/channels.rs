@@ -282,10 +282,10 @@ mod tests {
     fn sampled_channels_keep_their_field_order() {
         let names = |c| sampled_fields(c).iter().map(|f| f.name).collect::<Vec<_>>().join(",");
         assert_eq!(names(Channel::State), "t,q,u,l_m,l_se,l_ae,v_m,v_se,v_ae,a_m,kappa_eff");
-        assert_eq!(names(Channel::Forces), "t,f_m,f_se,f_ae,f_m0,f_pde,d_pde,f_sde,d_se");
+        assert_eq!(names(Channel::Forces), "t,f_m,f_se,f_ae,f_m0,f_pde,d_pde,f_sde,d_se,f_pee");
         assert_eq!(
             names(Channel::Energy),
-            "t,p_m,p_ae,p_pde,p_se,p_sde,e_se,w_m,w_ae,q_pde,q_sde,q_events,residual,h0,enthalpy_rate,efficiency,se_share,ae_rate,ae_efficiency"
+            "t,p_m,p_ae,p_pde,p_se,p_sde,e_se,w_m,w_ae,q_pde,q_sde,q_events,residual,h0,enthalpy_rate,efficiency,se_share,ae_rate,ae_efficiency,p_pee,e_pee"
         );
         assert_eq!(names(Channel::Protocol), "t,mode,cmd_length,cmd_force,load_velocity,q,u");
         let topics: Vec<&str> = schemas(Encoding::Json).iter().map(|s| s.topic).collect();

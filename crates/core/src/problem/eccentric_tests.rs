@@ -1,0 +1,83 @@
+//! Issue 22: the bounded eccentric branch in the time-domain model.
+
+use crate::integrate::{self, Control, VecSink};
+use crate::problem::Problem;
+use crate::scenario::{Scenario, ScenarioError};
+use serde_json::{json, Value};
+
+const SHIPPED: &str = include_str!("../../../../scenarios/eccentric-stretch.json");
+
+/// The shipped scenario reaches the plateau of its closed form and `F_M <= 2 F_AE,max`
+/// at every sample, the transient after the ramp start included.
+#[test]
+fn a_fast_stretch_holds_the_eccentric_plateau() {
+    let scenario = Scenario::from_json(SHIPPED).unwrap();
+    assert!(scenario.warnings().is_empty(), "{:?}", scenario.warnings());
+    let p = Problem::new(&scenario).unwrap();
+    let mut sink = VecSink::default();
+    let r = integrate::run(&p, &mut sink, &Control::default());
+    assert!(r.outcome.is_ok(), "{:?}", r.outcome);
+    let m = p.muscle();
+    let e = m.eccentric.unwrap();
+    let peak = sink.samples.iter().map(|s| s.state.f_m).fold(0.0, f64::max);
+    assert!(peak <= 2.0 * m.f_ae_max, "peak {peak}");
+    let last = sink.samples.last().unwrap().state;
+    let plateau = e.steady_force(&m.pde, 0.3, 30.0);
+    assert!((plateau / 30.0 - 1.4878).abs() < 1e-4, "{plateau}");
+    assert!((last.f_m - plateau).abs() < 1e-6 * plateau, "{} vs {plateau}", last.f_m);
+    assert!(last.f_m / 30.0 > 1.4 && last.f_m / 30.0 < 1.9);
+    assert!(r.relative_residual() < 1e-6, "{}", r.relative_residual());
+    // Continuous force: no sample jumps by more than the SE can stretch in one sample.
+    for w in sink.samples.windows(2) {
+        let dt = w[1].state.t - w[0].state.t;
+        assert!((w[1].state.f_m - w[0].state.f_m).abs() <= 30000.0 * 0.3 * dt * 1.01, "t = {}", w[1].state.t);
+    }
+}
+
+/// Without the option the same ramp is the paper's model: the force passes 2 F_AE,max.
+#[test]
+fn without_the_branch_the_same_stretch_is_unbounded() {
+    let mut v: Value = serde_json::from_str(SHIPPED).unwrap();
+    v["muscle"].as_object_mut().unwrap().remove("eccentric");
+    v["duration"] = json!(0.15);
+    let scenario = Scenario::from_value(&v).unwrap();
+    assert!(scenario.warnings().iter().any(|w| w.contains("beyond B")), "{:?}", scenario.warnings());
+    let p = Problem::new(&scenario).unwrap();
+    let mut sink = VecSink::default();
+    let _ = integrate::run(&p, &mut sink, &Control::default());
+    let peak = sink.samples.iter().map(|s| s.state.f_m).fold(0.0, f64::max);
+    assert!(peak > 2.0 * 30.0, "{peak}");
+}
+
+fn issues(v: &Value) -> Vec<String> {
+    match Scenario::from_value(v).unwrap_err() {
+        ScenarioError::Invalid(is) => is.iter().map(|i| i.to_string()).collect(),
+        other => panic!("expected checker issues, got {other}"),
+    }
+}
+
+#[test]
+fn bad_eccentric_fields_name_field_value_and_rule() {
+    let base: Value = serde_json::from_str(SHIPPED).unwrap();
+    let with = |edit: &dyn Fn(&mut Value)| {
+        let mut v = base.clone();
+        edit(&mut v);
+        issues(&v)
+    };
+    assert_eq!(
+        with(&|v| v["muscle"]["eccentric"]["force_ratio"] = json!(0.9)),
+        ["muscle.eccentric.force_ratio = 0.9: must be > 1"]
+    );
+    assert_eq!(
+        with(&|v| v["muscle"]["eccentric"]["damping_floor"] = json!(2)),
+        ["muscle.eccentric.damping_floor = 2: must be in (0, 1)"]
+    );
+    let e = with(&|v| v["muscle"]["closure"] = json!({"type": "gearing", "kappa": 0.2}));
+    assert!(e.iter().any(|i| i.starts_with("muscle.eccentric = {...}: is for the equilibrium closure")), "{e:?}");
+    // `{}` is Haeufle's branch.
+    let mut v = base.clone();
+    v["muscle"]["eccentric"] = json!({});
+    let s = Scenario::from_value(&v).unwrap();
+    let e = s.muscle().eccentric.unwrap();
+    assert_eq!((e.force_ratio, e.slope_ratio, e.floor), (1.5, 2.0, 1.0));
+}
