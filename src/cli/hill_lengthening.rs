@@ -92,7 +92,10 @@ pub fn table(l: &Lengthening) -> String {
         l.b,
         l.reach()
     );
-    o.push_str(&format!("{:>14} {:>12} {:>10} {:>14} {:>8}\n", "dl_M/dt (m/s)", "F_M (N)", "F_M/F_M,0", "closed form", "settled"));
+    o.push_str(&format!(
+        "{:>14} {:>12} {:>10} {:>14} {:>8}\n",
+        "dl_M/dt (m/s)", "F_M (N)", "F_M/F_M,0", "closed form", "settled"
+    ));
     for (p, closed) in &l.points {
         o.push_str(&format!(
             "{:>14.6} {:>12.6} {:>10.4} {:>14.6} {:>8}\n",
@@ -104,9 +107,9 @@ pub fn table(l: &Lengthening) -> String {
         ));
     }
     match l.plateau {
-        Some((lo, hi)) => o.push_str(&format!(
-            "plateau (ramps at or above l_M,max / 2): F_M / F_M,0 from {lo:.4} to {hi:.4}\n"
-        )),
+        Some((lo, hi)) => {
+            o.push_str(&format!("plateau (ramps at or above l_M,max / 2): F_M / F_M,0 from {lo:.4} to {hi:.4}\n"))
+        }
         None => o.push_str("plateau: no settled ramp at or above l_M,max / 2\n"),
     }
     match l.slope_ratio {

@@ -134,7 +134,8 @@ mod tests {
             assert!((up / down - 2.0).abs() < 1e-4, "{}", up / down);
             let vs = ECC.floor_speed(&PDE, f0);
             assert!(vs > 0.0);
-            let (a, b) = (ECC.steady_force(&PDE, vs * (1.0 - 1e-12), f0), ECC.steady_force(&PDE, vs * (1.0 + 1e-12), f0));
+            let (a, b) =
+                (ECC.steady_force(&PDE, vs * (1.0 - 1e-12), f0), ECC.steady_force(&PDE, vs * (1.0 + 1e-12), f0));
             assert!((a - b).abs() < 1e-6, "{a} {b}");
         }
     }

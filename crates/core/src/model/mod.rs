@@ -12,7 +12,8 @@ pub mod activation;
 
 use crate::analytic::HillParams;
 use crate::laws::{
-    EccentricDamping, ForceLength, ForceLengthLaw, ParallelDamper, ParallelElastic, ParallelLaw, SerialDamper, SerialLaw,
+    EccentricDamping, ForceLength, ForceLengthLaw, ParallelDamper, ParallelElastic, ParallelLaw, SerialDamper,
+    SerialLaw,
 };
 
 /// How the internal degree of freedom `l_SE` is closed.

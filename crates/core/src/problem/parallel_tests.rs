@@ -84,8 +84,14 @@ fn every_sample_splits_the_se_force_into_ae_pde_and_pee() {
 /// Under gearing, Eq. (9) holds for the AE-PDE force: `F_M = F_PEE(l_AE) + F_Eq.9(v)`.
 #[test]
 fn under_gearing_the_pee_adds_to_the_bidirectional_hyperbola() {
-    let pee = json!({"law": "exponential", "slack_length": 0.048, "force_at_strain": 30.0, "strain": 0.2, "shape": 4.0});
-    let mut v = scenario(pee, json!(1.0), json!({"type": "isovelocity", "length": 0.062, "start": 0.0, "velocity": -0.02}), 0.1);
+    let pee =
+        json!({"law": "exponential", "slack_length": 0.048, "force_at_strain": 30.0, "strain": 0.2, "shape": 4.0});
+    let mut v = scenario(
+        pee,
+        json!(1.0),
+        json!({"type": "isovelocity", "length": 0.062, "start": 0.0, "velocity": -0.02}),
+        0.1,
+    );
     v["muscle"]["closure"] = json!({"type": "gearing", "kappa": 0.2});
     let (p, samples, report) = run(&v);
     let hill = HillParams { f_ae_max: 30.0, d_pde_max: 1000.0, r_pde: 0.2, kappa: 0.2 };
@@ -101,7 +107,12 @@ fn under_gearing_the_pee_adds_to_the_bidirectional_hyperbola() {
 
 #[test]
 fn without_a_pee_its_outputs_are_zero() {
-    let mut v = scenario(json!(null), json!(1.0), json!({"type": "inertial", "length": 0.06, "release": 0.05, "mass": 0.5}), 0.1);
+    let mut v = scenario(
+        json!(null),
+        json!(1.0),
+        json!({"type": "inertial", "length": 0.06, "release": 0.05, "mass": 0.5}),
+        0.1,
+    );
     v["muscle"].as_object_mut().unwrap().remove("parallel");
     let (p, samples, _) = run(&v);
     assert!(p.muscle().parallel.is_none());

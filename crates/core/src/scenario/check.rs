@@ -1,16 +1,16 @@
 //! Stage two of loading: a JSON value becomes a checked [`Scenario`], or the full list of
 //! problems. The field names, units and rules here are the ones `schema.rs` documents.
 
-use super::options::{grid_count, Initial, Method, OutputOptions, SolverOptions};
-use super::protocol::Protocol;
 use super::check_eccentric::eccentric;
 use super::check_parallel::parallel;
 use super::check_table::{interpolation, table_points};
+use super::options::{grid_count, Initial, Method, OutputOptions, SolverOptions};
+use super::protocol::Protocol;
 use super::read::{join, number, pairs, show, Issue, Issues, Obj, Rule};
 use crate::analytic::HillParams;
 use crate::laws::{
-    Bell, BellLimb, ForceLength, ForceLengthLaw, LinearForceLength, LinearSerial, ParallelDamper,
-    SerialDamper, SerialLaw, Table, ToeLinear,
+    Bell, BellLimb, ForceLength, ForceLengthLaw, LinearForceLength, LinearSerial, ParallelDamper, SerialDamper,
+    SerialLaw, Table, ToeLinear,
 };
 use crate::model::activation::{ActivationDynamics, Drive, Hatze, Signal};
 use crate::model::{Closure, Muscle};
@@ -175,7 +175,11 @@ fn muscle(v: &Value, is: &mut Issues) -> Option<Muscle> {
             _ => None,
         };
         if let Some(other) = other {
-            is.push("muscle.eccentric", "{...}", format!("is for the equilibrium closure without serial damping, not with {other}"));
+            is.push(
+                "muscle.eccentric",
+                "{...}",
+                format!("is for the equilibrium closure without serial damping, not with {other}"),
+            );
             return None;
         }
     }

@@ -81,7 +81,11 @@ pub(super) fn parallel(v: &Value, is: &mut Issues) -> Option<ParallelLaw> {
                 return None;
             }
             let pts = pts?;
-            Some(ParallelLaw::Table(Table::new(pts.iter().map(|p| p.0).collect(), pts.iter().map(|p| p.1).collect(), interp?)))
+            Some(ParallelLaw::Table(Table::new(
+                pts.iter().map(|p| p.0).collect(),
+                pts.iter().map(|p| p.1).collect(),
+                interp?,
+            )))
         }
         Some(other) => o.unknown_tag("law", other, PARALLEL_LAWS, is),
         None => None,
