@@ -239,7 +239,7 @@ fn mismatched_or_broken_inputs_are_invalid_input() {
         sedof(tmp.path(), &["fit", iso, "iso100.dat", "--param", "muscle.f_ae_max", "--bounds", "muscle.f_ae_max=5:1"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("need finite LO < HI"), "{}", stderr(&o));
-    // Records of different kinds (N and m/s) are not mixed in one fit.
+    // Records of different kinds (N and m/s) are not mixed in one fit with equal weights.
     std::fs::write(tmp.path().join("x_isometric_100.dat"), "time\tforce\n0.0\t0.0\n1.0\t20\n").unwrap();
     std::fs::write(tmp.path().join("x_quickrelease_200.dat"), "vel\tforce\n0.0\t27\n0.1\t10\n").unwrap();
     let folder = root().join("scenarios/guenther2007");
@@ -252,6 +252,8 @@ fn mismatched_or_broken_inputs_are_invalid_input() {
             "x_quickrelease_200.dat",
             "--param",
             "muscle.f_ae_max",
+            "--weights",
+            "equal",
         ],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

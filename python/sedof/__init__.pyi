@@ -1,7 +1,7 @@
 """Type stubs of the sedof package (the native module sedof._sedof); see docs/python.md."""
 
 import os
-from typing import Any, Iterable, Literal, Optional, Union
+from typing import Any, Iterable, Literal, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -131,6 +131,23 @@ def hill(
     threads: Optional[int] = None,
 ) -> dict[str, Any]:
     """Steady-state sweeps and Hill's fit as `sedof hill --json` prints them."""
+
+def fit(
+    scenario: PathLike,
+    data: Sequence[PathLike],
+    params: Sequence[str],
+    *,
+    bounds: Optional[Mapping[str, tuple[float, float]]] = None,
+    sets: Optional[Sequence[str]] = None,
+    lift_off: bool = False,
+    max_iterations: int = 30,
+    threads: Optional[int] = None,
+    weights: Literal["noise", "equal"] = "noise",
+    profile: bool = False,
+    profile_points: int = 9,
+) -> dict[str, Any]:
+    """Fits scenario parameters to measured records as `sedof fit --json` prints it
+    (`profiles` added when `profile` is true); bad input raises ScenarioError."""
 
 def validate() -> dict[str, Any]:
     """The validation suite's table as `sedof validate --json` prints it."""

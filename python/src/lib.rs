@@ -8,6 +8,7 @@ mod api;
 mod bench;
 mod errors;
 mod execute;
+mod fit;
 mod json;
 mod pool;
 mod read;
@@ -32,6 +33,7 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tools::analytic, m)?)?;
     m.add_function(wrap_pyfunction!(tools::hill, m)?)?;
     m.add_function(wrap_pyfunction!(tools::validate, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_core_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

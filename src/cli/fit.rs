@@ -1,7 +1,6 @@
 //! `sedof fit`: estimate scenario parameters from measured records by bounded nonlinear
 //! least squares over full simulations (Levenberg-Marquardt, finite-difference Jacobian).
 
-use super::compare::load_data;
 use super::load;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
@@ -15,10 +14,10 @@ macro_rules! say {
 }
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sedof_core::problem::Problem;
-use sedof_core::scenario::Scenario;
 use sedof_experiments::fit::{self, Case, FitError, FitOptions, FitResult, Param, Progress};
-use sedof_experiments::{align, report, sim};
+use sedof_experiments::fit_input::{Prepared, Request};
+use sedof_experiments::noise::Weights;
+use sedof_experiments::{align, profile, profile_report, report, sim};
 use sedof_output::atomic::AtomicFile;
 use serde_json::Value;
 use std::io::{IsTerminal, Write};
@@ -33,7 +32,8 @@ pub struct FitArgs {
     /// for each record (e.g. scenarios/guenther2007/ with quickrelease-200.json for
     /// 34_quickrelease_piglet_guenther200.dat).
     pub scenario: PathBuf,
-    /// Measured records (all of one kind: isometric, concentric or quick release).
+    /// Measured records (isometric, concentric or quick release; records of mixed kinds
+    /// are fitted jointly, each weighted by its noise level).
     #[arg(required = true)]
     pub data: Vec<PathBuf>,
     /// A parameter to fit, by its dotted scenario path (muscle.f_ae_max, muscle.d_pde_max,
@@ -68,136 +68,39 @@ pub struct FitArgs {
     /// Override a scenario field before fitting (as in `sedof run`). Repeatable.
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
+    /// How the records' residuals are weighted: `noise` divides each record's by its noise
+    /// level estimated from the data (needed to mix kinds), `equal` leaves them in their
+    /// units (N, m/s).
+    #[arg(long, value_name = "noise|equal", default_value = "noise", value_parser = parse_weights)]
+    pub weights: Weights,
+    /// Profile likelihood of each fitted parameter (the others refitted on a grid of
+    /// values): 95 % interval and flat-profile flag in the output, and with -o
+    /// profile-<path>.csv and profile-<path>.svg.
+    #[arg(long)]
+    pub profile: bool,
+    /// Grid values per profile (value ± 4 standard errors, within the bounds).
+    #[arg(long, value_name = "N", default_value_t = 9, requires = "profile")]
+    pub profile_points: usize,
 }
 
-/// The scenario file for a record: the file itself, or `<dir>/<kind>-<label>.json`.
-fn scenario_for(arg: &Path, data: &sedof_experiments::data::Dataset) -> CliResult<PathBuf> {
-    // A shipped folder (`scenarios/guenther2007` from outside the repository): the
-    // scenario path is looked up among the compiled-in copies by `load`.
-    let shipped = (!arg.exists()).then(|| arg.to_str().and_then(sedof_core::scenario::shipped::folder)).flatten();
-    if !arg.is_dir() && shipped.is_none() {
-        return Ok(arg.to_path_buf());
+/// Checks every input (records, scenarios, parameters, bounds) before any fitting
+/// (`sedof_experiments::fit_input`); every refusal exits 2.
+fn prepare(args: &FitArgs) -> CliResult<Prepared> {
+    if args.profile && args.profile_points < 3 {
+        return Err(CliError::invalid(anyhow!("--profile-points {}: must be >= 3", args.profile_points)));
     }
-    let label = data.label_text().ok_or_else(|| {
-        CliError::invalid(anyhow!(
-            "{}: the file name ends in no number, so no <kind>-<label>.json can be looked up in {}; give a scenario file instead",
-            data.file_name(),
-            arg.display()
-        ))
-    })?;
-    let p = arg.join(format!("{}-{label}.json", data.kind.name()));
-    if let Some(dir) = shipped {
-        let name = format!("{dir}/{}-{label}", data.kind.name());
-        if sedof_core::scenario::shipped::find(name.trim_start_matches('/')).is_some() {
-            return Ok(p);
-        }
-    }
-    if !p.is_file() {
-        return Err(CliError::invalid(anyhow!("{}: no scenario {} for this record", data.file_name(), p.display())));
-    }
-    Ok(p)
-}
-
-fn parse_bounds(s: &str) -> CliResult<(String, f64, f64)> {
-    let bad = |why: &str| {
-        CliError::invalid(anyhow!("--bounds {s}: {why} (expected PATH=LO:HI, e.g. muscle.r_pde=0.001:0.5)"))
+    let request = Request {
+        scenario: args.scenario.clone(),
+        data: args.data.clone(),
+        params: args.params.clone(),
+        bounds: args.bounds.clone(),
+        sets: args.sets.clone(),
+        lift_off: args.lift_off,
+        max_iterations: args.max_iterations,
+        threads: args.threads,
     };
-    let (path, range) = s.split_once('=').ok_or_else(|| bad("no '='"))?;
-    let (lo, hi) = range.split_once(':').ok_or_else(|| bad("no ':' between LO and HI"))?;
-    let lo: f64 = lo.trim().parse().map_err(|_| bad("LO is not a number"))?;
-    let hi: f64 = hi.trim().parse().map_err(|_| bad("HI is not a number"))?;
-    if !lo.is_finite() || !hi.is_finite() || lo >= hi {
-        return Err(bad("need finite LO < HI"));
-    }
-    Ok((path.trim().to_string(), lo, hi))
-}
-
-/// The path nearest to a misspelt `--param` path: the first part missing from its
-/// object is replaced by the nearest key there (as the scenario checker suggests), the
-/// rest is kept.
-fn param_hint(scenario: &Value, path: &str) -> Option<String> {
-    let parts: Vec<&str> = path.split('.').collect();
-    let mut node = scenario;
-    for (i, part) in parts.iter().enumerate() {
-        let next = match node {
-            Value::Object(m) => m.get(*part),
-            Value::Array(a) => part.parse::<usize>().ok().and_then(|k| a.get(k)),
-            _ => return None,
-        };
-        match (next, node) {
-            (Some(n), _) => node = n,
-            (None, Value::Object(m)) => {
-                let keys: Vec<&str> = m.keys().map(String::as_str).collect();
-                let near = sedof_core::scenario::read::closest(part, &keys)?;
-                let mut fixed: Vec<&str> = parts.clone();
-                fixed[i] = near;
-                let fixed = fixed.join(".");
-                return fit::value_at(scenario, &fixed).is_some().then_some(fixed);
-            }
-            _ => return None,
-        }
-    }
-    None
-}
-
-/// Checks every input (records, scenarios, parameters, bounds) before any fitting.
-fn prepare(args: &FitArgs) -> CliResult<(Vec<Case>, Vec<Param>, Vec<PathBuf>)> {
-    if args.max_iterations == 0 {
-        return Err(CliError::invalid(anyhow!("--max-iterations 0: must be >= 1")));
-    }
-    if args.threads == Some(0) {
-        return Err(CliError::invalid(anyhow!("--threads 0: must be >= 1")));
-    }
-    let mut cases = Vec::new();
-    let mut paths = Vec::new();
-    for d in &args.data {
-        let data = load_data(d)?;
-        let sp = scenario_for(&args.scenario, &data)?;
-        let (value, _) = load::read_value(&sp, &args.sets)?;
-        paths.push(sp);
-        cases.push(Case { scenario: value, data, lift_off: args.lift_off });
-    }
-    let bounds: Vec<(String, f64, f64)> = args.bounds.iter().map(|b| parse_bounds(b)).collect::<CliResult<_>>()?;
-    if let Some((p, ..)) = bounds.iter().find(|(p, ..)| !args.params.contains(p)) {
-        return Err(CliError::invalid(anyhow!("--bounds {p}=...: {p} is not among the --param paths")));
-    }
-    let mut params = Vec::new();
-    for path in &args.params {
-        let start = fit::value_at(&cases[0].scenario, path).ok_or_else(|| {
-            CliError::invalid(anyhow!(
-                "--param {path}: {} has no number at this path{}; the path must name a numeric field present in the scenario (e.g. muscle.d_pde_max)",
-                paths[0].display(),
-                param_hint(&cases[0].scenario, path).map(|p| format!(" (did you mean {p:?}?)")).unwrap_or_default()
-            ))
-        })?;
-        let (lower, upper) = bounds
-            .iter()
-            .find(|(p, ..)| p == path)
-            .map(|(_, l, h)| (*l, *h))
-            .unwrap_or_else(|| Param::default_bounds(path, start));
-        if !(lower..=upper).contains(&start) {
-            return Err(CliError::invalid(anyhow!(
-                "--param {path}: start value {start} lies outside its bounds [{lower}, {upper}]"
-            )));
-        }
-        params.push(Param { path: path.clone(), start, lower, upper });
-    }
-    // Every scenario must be valid at the start values and fit its record: bad input is
-    // reported now, with exit code 2, not as a failed fit later.
-    let x0: Vec<f64> = params.iter().map(|p| p.start).collect();
-    for (c, sp) in cases.iter().zip(&paths) {
-        let v = fit::with_params(&c.scenario, &params, &x0)
-            .map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
-        let s = Scenario::from_value(&v).map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
-        align::Alignment::new(&s, c.data.kind)
-            .map_err(|e| CliError::invalid(anyhow!("{} with {}: {e}", sp.display(), c.data.file_name())))?;
-        Problem::new(&s).map_err(|e| CliError::invalid(anyhow!("{}: {e}", sp.display())))?;
-        if c.lift_off {
-            sim::with_lift_off(&v, &Default::default())
-                .map_err(|e| CliError::invalid(anyhow!("{}: --lift-off: {e}", sp.display())))?;
-        }
-    }
-    Ok((cases, params, paths))
+    let read = |p: &Path| load::read_text(p).map_err(|e| e.error.to_string());
+    request.prepare(&read).map_err(CliError::invalid)
 }
 
 /// Writes the fitted scenarios, the overlays and fit.json into `dir` (missing folders
@@ -234,10 +137,14 @@ fn put(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     f.commit()
 }
 
+fn parse_weights(s: &str) -> Result<Weights, String> {
+    Weights::from_name(s).ok_or_else(|| format!("{s:?}: must be noise or equal"))
+}
+
 /// Runs `sedof fit`.
 pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
     load::set_quiet(args.quiet);
-    let (cases, params, _paths) = prepare(args)?;
+    let Prepared { cases, params, .. } = prepare(args)?;
     let bar = ProgressBar::new_spinner();
     if args.quiet || !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
@@ -250,6 +157,7 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         max_iterations: args.max_iterations,
         progress: Some(&tick),
         cancel: Some(cancel),
+        weights: args.weights,
         ..FitOptions::default()
     };
     if let Some(t) = args.threads {
@@ -266,37 +174,122 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
         Err(e) => return Err(CliError { code: code::SOLVER, error: anyhow!(e) }),
     };
-    let summary = sedof_experiments::fit_report::to_json(&r);
+    let mut summary = sedof_experiments::fit_report::to_json(&r);
+    let profiles = if args.profile {
+        let bar = ProgressBar::new_spinner();
+        if args.quiet || !std::io::stderr().is_terminal() {
+            bar.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} profiles: {pos} simulations, {elapsed}").expect("template"),
+        );
+        let tick = |_: Progress| bar.inc(1);
+        let opts = FitOptions { progress: Some(&tick), ..opts };
+        let p = profile::profiles(&cases, &r, &opts, args.profile_points);
+        bar.finish_and_clear();
+        match p {
+            Ok(p) => p,
+            Err(FitError::Interrupted) => {
+                eprintln!("sedof: profile interrupted; no result");
+                return Ok(code::INTERRUPTED);
+            }
+            Err(FitError::Invalid(m)) => return Err(CliError::invalid(anyhow!(m))),
+            Err(e) => return Err(CliError { code: code::SOLVER, error: anyhow!(e) }),
+        }
+    } else {
+        Vec::new()
+    };
+    if args.profile {
+        summary["profiles"] = profile_report::to_json(&profiles);
+    }
     if let Some(dir) = &args.output {
         write_outputs(dir, &cases, &r, &summary).map_err(CliError::runtime)?;
+        for p in &profiles {
+            profile_report::write(dir, p).map_err(|e| {
+                CliError::runtime(anyhow!("-o {}: {}.csv/.svg: {e}", dir.display(), profile_report::stem(p)))
+            })?;
+        }
     }
     if args.json {
         say!("{}", serde_json::to_string_pretty(&summary).expect("JSON"));
     } else {
-        let u = r.kind.error_unit();
-        say!(
-            "fit of {} {} record(s), gradients by finite differences: {} after {} iteration(s)",
-            cases.len(),
-            r.kind,
-            r.stop,
-            r.iterations
-        );
-        for p in &r.params {
-            let se = p.std_error.map_or_else(|| "n/a".to_string(), |s| format!("{s:.4e}"));
-            let bound = if p.at_bound { " (at a bound)" } else { "" };
-            say!(
-                "  {} = {:.6e} ± {se}{bound}   (start {:.6e}, bounds [{:.4e}, {:.4e}])",
-                p.param.path,
-                p.value,
-                p.param.start,
-                p.param.lower,
-                p.param.upper
-            );
-        }
-        say!("  RMS over all points: {:.4} {u} before, {:.4} {u} after", r.rms_before, r.rms_after);
-        for (b, a) in r.before.iter().zip(&r.after) {
-            say!("  {}: RMS {:.4} -> {:.4} {u}, max {:.4} -> {:.4} {u}", b.file, b.rms, a.rms, b.max_abs, a.max_abs);
+        print_text(&r, cases.len());
+        for p in &profiles {
+            let end = |e: Option<f64>| e.map_or_else(|| "open".to_string(), |v| format!("{v:.6e}"));
+            let flat = if p.flat { "  FLAT: not identifiable within the scanned range" } else { "" };
+            say!("  profile {}: 95 % interval [{}, {}]{flat}", p.path, end(p.lower), end(p.upper));
         }
     }
     Ok(code::OK)
+}
+
+/// The text table of a fit: parameters, correlations, RMS per record and joint.
+fn print_text(r: &FitResult, records: usize) {
+    let what = r.kind.map_or_else(|| "mixed-kind".to_string(), |k| k.to_string());
+    say!(
+        "fit of {records} {what} record(s), {} weights, gradients by finite differences: {} after {} iteration(s)",
+        r.weights.name(),
+        r.stop,
+        r.iterations
+    );
+    for p in &r.params {
+        let se = p.std_error.map_or_else(|| "n/a".to_string(), |s| format!("{s:.4e}"));
+        let bound = if p.at_bound { " (at a bound)" } else { "" };
+        say!(
+            "  {} = {:.6e} ± {se}{bound}   (start {:.6e}, bounds [{:.4e}, {:.4e}])",
+            p.param.path,
+            p.value,
+            p.param.start,
+            p.param.lower,
+            p.param.upper
+        );
+    }
+    print_correlations(r);
+    if let (Some(b), Some(a), Some(k)) = (r.rms_before, r.rms_after, r.kind) {
+        let u = k.error_unit();
+        say!("  RMS over all points: {b:.4} {u} before, {a:.4} {u} after");
+    }
+    say!("  weighted RMS over all points: {:.4} before, {:.4} after", r.weighted_rms_before, r.weighted_rms_after);
+    for (b, a) in r.before.iter().zip(&r.after) {
+        let u = a.kind.error_unit();
+        say!(
+            "  {}: RMS {:.4} -> {:.4} {u}, max {:.4} -> {:.4} {u} (noise {:.3e} {u})",
+            b.file,
+            b.rms,
+            a.rms,
+            b.max_abs,
+            a.max_abs,
+            a.noise
+        );
+    }
+}
+
+/// The correlation table, `!` beside each entry with |r| > 0.95, and the flagged pairs.
+fn print_correlations(r: &FitResult) {
+    use sedof_experiments::correlation::{correlation, strong_pairs, STRONG};
+    let Some(cov) = &r.covariance else {
+        say!("  correlation: n/a (JᵀJ is singular)");
+        return;
+    };
+    let corr = correlation(cov);
+    say!("  correlation:");
+    for (i, row) in corr.iter().enumerate() {
+        let cells: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(|(j, c)| match c {
+                Some(c) if c.abs() > STRONG && i != j => format!("{c:>7.3}!"),
+                Some(c) => format!("{c:>7.3} "),
+                None => format!("{:>7} ", "n/a"),
+            })
+            .collect();
+        say!("    [{}] {}  {}", i + 1, cells.join(""), r.params[i].param.path);
+    }
+    for (i, j, c) in strong_pairs(&corr) {
+        say!(
+            "  strongly correlated (|r| > {STRONG}): {} and {} (r = {c:.3}): the records pin down a combination, not each",
+            r.params[i].param.path,
+            r.params[j].param.path
+        );
+    }
 }

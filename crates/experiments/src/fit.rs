@@ -4,21 +4,25 @@
 //! A parameter is a dotted scenario path (`muscle.f_ae_max`, `muscle.serial.stiffness`,
 //! `muscle.closure.kappa`, …) set with [`sedof_core::scenario::set::apply`] before the
 //! scenario is checked, so every rule of the scenario format still applies. The residuals
-//! are the signed errors of [`crate::align::compare`] of every record, concatenated
-//! (each measured point weighs alike). Records of different kinds carry different units
-//! (N and m/s) and are not mixed in one fit.
+//! are the signed errors of [`crate::align::compare`] of every record, concatenated, each
+//! record's divided by its scale ([`crate::noise::Weights`]): its noise level estimated
+//! from the record ([`crate::noise::noise_level`], the default), or 1 (`equal`: each
+//! measured point weighs alike in its unit). With noise weights, records of different
+//! kinds (N and m/s) can be fitted jointly.
 //!
 //! Gradients are forward finite differences: the integrators' forward sensitivities are
 //! not wired to scenario parameters. The simulations of one batch (the `p` Jacobian
 //! columns times the records) run on a pool of threads; each result lands in its own slot,
 //! so the outcome does not depend on the thread count.
 //!
-//! The standard errors are `sqrt(diag(s² (JᵀJ)⁻¹))` with `s² = Σr² / (m - p)` at the
-//! optimum: they assume independent residuals, which digitised, densely sampled curves
-//! are not, so read them as lower bounds.
+//! The covariance is `s² (JᵀJ)⁻¹` with `s² = Σr² / (m - p)` (weighted residuals) at the
+//! optimum, the standard errors the square roots of its diagonal, and the correlation
+//! `cov_ij / sqrt(cov_ii cov_jj)`: they assume independent residuals, which digitised,
+//! densely sampled curves are not, so read the standard errors as lower bounds.
 
 use crate::align::{compare, rms_max};
 use crate::data::{Dataset, Kind};
+use crate::noise::{noise_level, Weights};
 use crate::sim::{simulate, with_lift_off};
 use sedof_core::integrate::Control;
 use sedof_core::scenario::set;
@@ -70,6 +74,10 @@ pub struct Case {
 pub struct CaseError {
     /// Record file name.
     pub file: String,
+    /// What the record measures (its error unit is `kind.error_unit()`).
+    pub kind: Kind,
+    /// The record's noise level estimated from its data ([`noise_level`]), in its unit.
+    pub noise: f64,
     /// Points compared.
     pub points: usize,
     /// RMS error.
@@ -94,18 +102,27 @@ pub struct Fitted {
 /// The result of a fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitResult {
-    /// Kind of the records.
-    pub kind: Kind,
+    /// Kind of the records (`None` when they are of mixed kinds).
+    pub kind: Option<Kind>,
+    /// How the records were weighted.
+    pub weights: Weights,
     /// Fitted parameters in the order given.
     pub params: Vec<Fitted>,
     /// Per-record errors with the start values.
     pub before: Vec<CaseError>,
     /// Per-record errors with the fitted values.
     pub after: Vec<CaseError>,
-    /// RMS over all points with the start values.
-    pub rms_before: f64,
-    /// RMS over all points with the fitted values.
-    pub rms_after: f64,
+    /// RMS over all points with the start values (`None` for mixed kinds: no common unit).
+    pub rms_before: Option<f64>,
+    /// RMS over all points with the fitted values (`None` for mixed kinds).
+    pub rms_after: Option<f64>,
+    /// RMS of the weighted residuals (what the fit minimises) with the start values.
+    pub weighted_rms_before: f64,
+    /// RMS of the weighted residuals with the fitted values.
+    pub weighted_rms_after: f64,
+    /// Covariance of the parameters (rows and columns in the order of `params`; zero for
+    /// a parameter on a bound); `None` when `JᵀJ` is singular.
+    pub covariance: Option<Vec<Vec<f64>>>,
     /// Outer iterations.
     pub iterations: usize,
     /// Why the solver stopped.
@@ -151,12 +168,22 @@ pub struct FitOptions<'a> {
     /// Set from outside (e.g. on SIGINT) to stop: running simulations stop after their
     /// current step and the fit returns [`FitError::Interrupted`].
     pub cancel: Option<Arc<AtomicBool>>,
+    /// How the records' residuals are weighted.
+    pub weights: Weights,
 }
 
 impl Default for FitOptions<'_> {
     fn default() -> Self {
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Self { max_iterations: 30, ftol: 1e-6, xtol: 1e-6, threads, progress: None, cancel: None }
+        Self {
+            max_iterations: 30,
+            ftol: 1e-6,
+            xtol: 1e-6,
+            threads,
+            progress: None,
+            cancel: None,
+            weights: Weights::Noise,
+        }
     }
 }
 
@@ -198,6 +225,8 @@ type CaseResiduals = Result<Vec<f64>, String>;
 
 struct Model<'a> {
     cases: &'a [Case],
+    /// What each case's residuals are divided by.
+    scales: Vec<f64>,
     params: &'a [Param],
     threads: usize,
     points: usize,
@@ -246,8 +275,8 @@ impl Model<'_> {
             .into_iter()
             .map(|cases| {
                 let mut all = Vec::with_capacity(self.points);
-                for r in cases {
-                    all.extend(r.ok()?);
+                for (r, s) in cases.into_iter().zip(&self.scales) {
+                    all.extend(r.ok()?.into_iter().map(|e| e / s));
                 }
                 (all.len() == self.points).then_some(all)
             })
@@ -302,16 +331,36 @@ impl lm::Residuals for Model<'_> {
 /// Relative finite-difference step of the Jacobian.
 const FD_STEP: f64 = 1e-3;
 
-fn errors_of(cases: &[Case], per_case: &[Result<Vec<f64>, String>]) -> Result<(Vec<CaseError>, f64), String> {
+/// Per-record errors, the RMS over all points in their unit, and the weighted RMS.
+struct Errors {
+    cases: Vec<CaseError>,
+    rms: f64,
+    weighted_rms: f64,
+}
+
+fn errors_of(
+    cases: &[Case],
+    noise: &[f64],
+    scales: &[f64],
+    per_case: &[Result<Vec<f64>, String>],
+) -> Result<Errors, String> {
     let mut out = Vec::new();
-    let mut all = Vec::new();
-    for (c, r) in cases.iter().zip(per_case) {
+    let (mut all, mut weighted) = (Vec::new(), Vec::new());
+    for (k, (c, r)) in cases.iter().zip(per_case).enumerate() {
         let r = r.as_ref().map_err(Clone::clone)?;
         let (rms, max_abs) = rms_max(r);
-        out.push(CaseError { file: c.data.file_name(), points: r.len(), rms, max_abs });
+        out.push(CaseError {
+            file: c.data.file_name(),
+            kind: c.data.kind,
+            noise: noise[k],
+            points: r.len(),
+            rms,
+            max_abs,
+        });
         all.extend_from_slice(r);
+        weighted.extend(r.iter().map(|e| e / scales[k]));
     }
-    Ok((out, rms_max(&all).0))
+    Ok(Errors { cases: out, rms: rms_max(&all).0, weighted_rms: rms_max(&weighted).0 })
 }
 
 /// Fits `params` to the records of `cases`.
@@ -322,15 +371,17 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
     if params.is_empty() {
         return Err(FitError::Invalid("no parameters given: name at least one with --param PATH".into()));
     }
-    let kind = cases[0].data.kind;
-    if let Some(c) = cases.iter().find(|c| c.data.kind != kind) {
+    let first = cases[0].data.kind;
+    let mixed = cases.iter().find(|c| c.data.kind != first);
+    if let (Some(c), Weights::Equal) = (mixed, opts.weights) {
         return Err(FitError::Invalid(format!(
-            "{} is a {} record but {} is a {kind} record: records of different kinds have different error units and are fitted separately",
+            "{} is a {} record but {} is a {first} record: records of different kinds have different error units; fit them jointly with --weights noise, or separately",
             c.data.file_name(),
             c.data.kind,
             cases[0].data.file_name()
         )));
     }
+    let kind = mixed.is_none().then_some(first);
     for (i, p) in params.iter().enumerate() {
         if !p.lower.is_finite() || !p.upper.is_finite() || p.lower >= p.upper {
             return Err(FitError::Invalid(format!(
@@ -361,13 +412,23 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         .map_err(|e| FitError::Invalid(e.to_string()))?;
     let x0: Vec<f64> = params.iter().map(|p| p.start).collect();
     let control = Control { cancel: opts.cancel.clone() };
-    let probe = Model { cases, params, threads: opts.threads, points: 0, progress: opts.progress, control };
+    let noise: Vec<f64> = cases.iter().map(|c| noise_level(&c.data)).collect();
+    let scales: Vec<f64> = noise.iter().map(|&n| opts.weights.scale(n)).collect();
+    let probe = Model {
+        cases,
+        scales: scales.clone(),
+        params,
+        threads: opts.threads,
+        points: 0,
+        progress: opts.progress,
+        control,
+    };
     let start = probe.per_case(std::slice::from_ref(&x0)).pop().expect("one");
     if probe.cancelled() {
         return Err(FitError::Interrupted);
     }
-    let (before, rms_before) = errors_of(cases, &start).map_err(FitError::Start)?;
-    let points = before.iter().map(|c| c.points).sum();
+    let before = errors_of(cases, &noise, &scales, &start).map_err(FitError::Start)?;
+    let points = before.cases.iter().map(|c| c.points).sum();
     let model = Model { points, ..probe };
     let res = lm::minimize(&model, &x0, &lm_opts);
     // Cancelled evaluations look like failed points to the solver, which then stalls (or
@@ -377,7 +438,9 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
     }
     let res = res.map_err(|e| FitError::Start(e.to_string()))?;
     let end = model.per_case(std::slice::from_ref(&res.params)).pop().expect("one");
-    let (after, rms_after) = errors_of(cases, &end).map_err(FitError::Start)?;
+    let after = errors_of(cases, &noise, &scales, &end).map_err(FitError::Start)?;
+    let n = params.len();
+    let covariance = res.covariance.as_ref().map(|c| c.chunks(n).map(<[f64]>::to_vec).collect());
     let fitted = params
         .iter()
         .enumerate()
@@ -390,11 +453,15 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         .collect();
     Ok(FitResult {
         kind,
+        weights: opts.weights,
         params: fitted,
-        before,
-        after,
-        rms_before,
-        rms_after,
+        rms_before: kind.map(|_| before.rms),
+        rms_after: kind.map(|_| after.rms),
+        weighted_rms_before: before.weighted_rms,
+        weighted_rms_after: after.weighted_rms,
+        before: before.cases,
+        after: after.cases,
+        covariance,
         iterations: res.iterations,
         stop: res.termination.to_string(),
         converged: res.termination.converged(),

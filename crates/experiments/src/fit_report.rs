@@ -2,25 +2,53 @@
 //! builder, shared with any other front end): the parameters with their start values,
 //! bounds, fitted values and standard errors, the RMS errors before and after (per record
 //! and over all points), and why the Levenberg-Marquardt iteration stopped.
+//!
+//! Beside each parameter's `std_error`: `covariance` and `correlation`, nested lists in
+//! the order of `params` (`null` when `JᵀJ` is singular; a correlation entry is `null`
+//! for a parameter on a bound), and `strong_correlations`, the pairs with
+//! `|correlation| > 0.95`. Each record carries its kind, unit and estimated noise level;
+//! `weights` says how the records were weighted, `weighted_rms_*` is the RMS of the
+//! weighted residuals (dimensionless with noise weights). For records of mixed kinds
+//! `kind` is `"mixed"` and `unit`, `rms_before` and `rms_after` are `null`.
 
+use crate::correlation::{correlation, strong_pairs};
 use crate::fit::{CaseError, FitResult};
 use serde_json::{json, Value};
 
 /// The `--json` document of a fit.
 pub fn to_json(r: &FitResult) -> Value {
     let errs = |v: &[CaseError]| -> Value {
-        v.iter().map(|c| json!({"file": c.file, "points": c.points, "rms": c.rms, "max_abs": c.max_abs})).collect()
+        v.iter()
+            .map(|c| {
+                json!({"file": c.file, "kind": c.kind.name(), "unit": c.kind.error_unit(), "noise": c.noise,
+                       "points": c.points, "rms": c.rms, "max_abs": c.max_abs})
+            })
+            .collect()
     };
+    let corr = r.covariance.as_deref().map(correlation);
+    let strong: Vec<Value> = corr
+        .as_deref()
+        .map(strong_pairs)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(i, j, c)| json!({"a": r.params[i].param.path, "b": r.params[j].param.path, "correlation": c}))
+        .collect();
     json!({
-        "kind": r.kind.name(),
-        "unit": r.kind.error_unit(),
+        "kind": r.kind.map_or("mixed", |k| k.name()),
+        "unit": r.kind.map(|k| k.error_unit()),
+        "weights": r.weights.name(),
         "gradient": "finite differences (central, relative step 1e-3)",
         "params": r.params.iter().map(|p| json!({
             "path": p.param.path, "start": p.param.start, "lower": p.param.lower, "upper": p.param.upper,
             "value": p.value, "std_error": p.std_error, "at_bound": p.at_bound,
         })).collect::<Vec<_>>(),
+        "covariance": r.covariance,
+        "correlation": corr,
+        "strong_correlations": strong,
         "rms_before": r.rms_before,
         "rms_after": r.rms_after,
+        "weighted_rms_before": r.weighted_rms_before,
+        "weighted_rms_after": r.weighted_rms_after,
         "before": errs(&r.before),
         "after": errs(&r.after),
         "iterations": r.iterations,
@@ -37,19 +65,31 @@ mod tests {
 
     #[test]
     fn the_document_holds_every_parameter_and_error() {
-        let e = |rms| CaseError { file: "a.dat".into(), points: 10, rms, max_abs: 2.0 * rms };
-        let r = FitResult {
+        let e = |rms| CaseError {
+            file: "a.dat".into(),
             kind: Kind::Concentric,
-            params: vec![Fitted {
-                param: Param { path: "muscle.r_pde".into(), start: 0.2, lower: 0.02, upper: 0.99 },
-                value: 0.15,
-                std_error: None,
-                at_bound: false,
-            }],
+            noise: 0.01,
+            points: 10,
+            rms,
+            max_abs: 2.0 * rms,
+        };
+        let fitted = |path: &str, value| Fitted {
+            param: Param { path: path.into(), start: 0.2, lower: 0.02, upper: 0.99 },
+            value,
+            std_error: Some(0.1),
+            at_bound: false,
+        };
+        let r = FitResult {
+            kind: Some(Kind::Concentric),
+            weights: crate::noise::Weights::Noise,
+            params: vec![fitted("muscle.r_pde", 0.15), fitted("muscle.closure.kappa", 0.3)],
             before: vec![e(0.5)],
             after: vec![e(0.1)],
-            rms_before: 0.5,
-            rms_after: 0.1,
+            rms_before: Some(0.5),
+            rms_after: Some(0.1),
+            weighted_rms_before: 50.0,
+            weighted_rms_after: 10.0,
+            covariance: Some(vec![vec![0.01, -0.0098], vec![-0.0098, 0.01]]),
             iterations: 4,
             stop: "small step".into(),
             converged: true,
@@ -59,7 +99,16 @@ mod tests {
         assert_eq!(j["unit"], "m/s");
         assert_eq!(j["params"][0]["path"], "muscle.r_pde");
         assert_eq!(j["params"][0]["value"], 0.15);
-        assert!(j["params"][0]["std_error"].is_null());
+        assert_eq!(j["params"][0]["std_error"], 0.1);
+        assert_eq!(j["weights"], "noise");
+        assert_eq!(j["after"][0]["noise"], 0.01);
+        assert_eq!(j["covariance"][0][1], -0.0098);
+        assert!((j["correlation"][1][0].as_f64().unwrap() + 0.98).abs() < 1e-12);
+        assert_eq!(j["strong_correlations"][0]["a"], "muscle.r_pde");
+        assert_eq!(j["strong_correlations"][0]["b"], "muscle.closure.kappa");
+        let mixed = to_json(&FitResult { kind: None, rms_after: None, covariance: None, ..r.clone() });
+        assert_eq!((mixed["kind"].as_str(), mixed["unit"].is_null()), (Some("mixed"), true));
+        assert!(mixed["rms_after"].is_null() && mixed["correlation"].is_null());
         assert_eq!(j["before"][0]["max_abs"], 1.0);
         assert_eq!(j["after"][0]["rms"], 0.1);
         assert_eq!(j["iterations"], 4);

@@ -14,6 +14,14 @@
 //! * [`report`] writes the SVG overlay and the CSV of both.
 //! * [`fit`] estimates scenario parameters by bounded Levenberg-Marquardt (`sedof-lm`) over
 //!   full simulations, with finite-difference Jacobians computed in parallel.
+//! * [`fit_input`] checks a fit's request (records, scenarios, parameter paths, bounds,
+//!   settings) for every front end, with typed errors naming field, value and rule.
+//! * [`noise`] estimates a record's noise level from the record and weights the records
+//!   of a fit by it, so records of mixed kinds can be fitted jointly.
+//! * [`correlation`] turns the fit's covariance into correlations and flags the pairs the
+//!   records cannot tell apart; [`fit_report`] writes the fit's JSON.
+//! * [`profile`] computes profile likelihoods (the others refitted with one parameter
+//!   held), their 95 % intervals and flat-profile flags; [`profile_report`] writes them.
 //!
 //! ```
 //! use sedof_experiments::{align, data::Dataset, sim};
@@ -35,8 +43,13 @@
 #![warn(missing_docs)]
 
 pub mod align;
+pub mod correlation;
 pub mod data;
 pub mod fit;
+pub mod fit_input;
 pub mod fit_report;
+pub mod noise;
+pub mod profile;
+pub mod profile_report;
 pub mod report;
 pub mod sim;

@@ -1,0 +1,73 @@
+"""sedof.fit(): the same document as `sedof fit --json` (one small, fast fit on a
+quick-release record), and bad input refused with the field, value and rule."""
+
+import os
+import pathlib
+
+import pytest
+
+import sedof
+from conftest import REPO, cli_json
+
+DATA = pathlib.Path(os.environ.get("SEDOF_GUENTHER2007_DIR", REPO.parent / "shared" / "data" / "guenther2007"))
+RECORD = DATA / "quickrelease" / "34_quickrelease_piglet_guenther1000.dat"
+FOLDER = str(REPO / "scenarios" / "guenther2007")
+
+needs_data = pytest.mark.skipif(not RECORD.is_file(), reason=f"{RECORD}: the Guenther 2007 records are not here")
+
+
+@needs_data
+def test_fit_is_the_cli_document():
+    mine = sedof.fit(
+        FOLDER,
+        [RECORD],
+        ["muscle.f_ae_max", "muscle.d_pde_max"],
+        bounds={"muscle.d_pde_max": (300.0, 3000.0)},
+        max_iterations=4,
+    )
+    theirs = cli_json(
+        "fit", FOLDER, str(RECORD), "--param", "muscle.f_ae_max", "--param", "muscle.d_pde_max",
+        "--bounds", "muscle.d_pde_max=300:3000", "--max-iterations", "4", "-q",
+    )
+    assert mine == theirs
+    assert [p["path"] for p in mine["params"]] == ["muscle.f_ae_max", "muscle.d_pde_max"]
+    assert mine["rms_after"] < mine["rms_before"]
+    assert len(mine["covariance"]) == 2 and mine["correlation"][0][0] == 1.0
+    assert mine["weights"] == "noise" and mine["after"][0]["noise"] > 0
+
+
+@needs_data
+def test_fit_with_a_profile_is_the_cli_document():
+    kw = dict(sets=["muscle.d_pde_max=800"], weights="equal", max_iterations=3)
+    mine = sedof.fit(FOLDER, [RECORD], ["muscle.f_ae_max"], profile=True, profile_points=3, **kw)
+    theirs = cli_json(
+        "fit", FOLDER, str(RECORD), "--param", "muscle.f_ae_max", "--set", "muscle.d_pde_max=800",
+        "--weights", "equal", "--max-iterations", "3", "--profile", "--profile-points", "3", "-q",
+    )
+    assert mine == theirs
+    (prof,) = mine["profiles"]
+    assert prof["path"] == "muscle.f_ae_max" and len(prof["points"]) == 4
+    assert prof["lower"] < prof["optimum"] < prof["upper"] and prof["flat"] is False
+
+
+def test_fit_refuses_bad_input_naming_field_value_and_rule(tmp_path):
+    record = tmp_path / "x_isometric_100.dat"
+    record.write_text("time\tforce\n0.0\t0.0\n1.0\t20\n")
+    with pytest.raises(sedof.ScenarioError) as e:
+        sedof.fit(FOLDER, [record], ["muscle.d_pde_mx"])
+    (field, value, rule), = e.value.problems
+    assert (field, value) == ("params", "muscle.d_pde_mx") and 'did you mean "muscle.d_pde_max"' in rule
+    with pytest.raises(sedof.ScenarioError) as e:
+        sedof.fit(FOLDER, [record], ["muscle.f_ae_max"], bounds={"muscle.f_ae_max": (5.0, 1.0)})
+    assert e.value.problems[0][0] == "bounds" and "need finite LO < HI" in e.value.problems[0][2]
+    with pytest.raises(sedof.ScenarioError) as e:
+        sedof.fit(FOLDER, [record], ["muscle.f_ae_max"], max_iterations=0)
+    assert e.value.problems == [("max_iterations", "0", "must be >= 1")]
+    with pytest.raises(ValueError, match="weights"):
+        sedof.fit(FOLDER, [record], ["muscle.f_ae_max"], weights="loud")
+    with pytest.raises(sedof.ScenarioError, match="no scenario"):
+        sedof.fit(str(tmp_path), [record], ["muscle.f_ae_max"])
+    bad = tmp_path / "bad_isometric_100.dat"
+    bad.write_text("time\tforce\n0.1\n")
+    with pytest.raises(sedof.ScenarioError, match="line 2"):
+        sedof.fit(FOLDER, [bad], ["muscle.f_ae_max"])
