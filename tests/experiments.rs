@@ -219,6 +219,95 @@ fn fit_recovers_known_parameters_from_noisy_synthetic_data() {
 }
 
 #[test]
+fn joint_fit_of_mixed_kinds_weighs_by_noise_and_writes_profiles() {
+    // One synthetic muscle (27 N, 1400 N·s/m) seen by two kinds of record: the velocity
+    // after release (noise 0.5 mm/s) and the phase plane F_M(v) (noise 0.05 N on F).
+    let tmp = tempfile::tempdir().unwrap();
+    let truth = SYNTHETIC.replace("F_AE_MAX", "27.0").replace("D_PDE_MAX", "1400.0");
+    std::fs::write(tmp.path().join("truth.json"), &truth).unwrap();
+    let o = sedof(tmp.path(), &["run", "truth.json", "--csv", "truth.csv"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(tmp.path().join("truth.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').map(bare).collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (it, iv, i_f) = (col("t"), col("v_m"), col("f_m"));
+    let rows: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            [c[it].parse().unwrap(), c[iv].parse().unwrap(), c[i_f].parse().unwrap()]
+        })
+        .collect();
+    let mut noise = Noise(0x0001_0024);
+    let (mut vel, mut plane) = (String::from("time\tvel\n"), String::from("vel\tforce\n"));
+    for (k, r) in rows.iter().filter(|r| r[0] >= 0.011 - 1e-12).enumerate() {
+        if k % 2 == 0 {
+            vel.push_str(&format!("{}\t{}\n", r[0] - 0.01, -r[1] + 5e-4 * noise.normal()));
+        }
+        // The phase plane up to the velocity peak (the part the records hold).
+        if k % 4 == 0 && r[0] < 0.04 {
+            plane.push_str(&format!("{}\t{}\n", -r[1], r[2] + 0.05 * noise.normal()));
+        }
+    }
+    std::fs::write(tmp.path().join("31_concentric_synthetic1000.dat"), vel).unwrap();
+    std::fs::write(tmp.path().join("34_quickrelease_synthetic1000.dat"), plane).unwrap();
+    let start = SYNTHETIC.replace("F_AE_MAX", "30.0").replace("D_PDE_MAX", "1000.0");
+    std::fs::write(tmp.path().join("start.json"), &start).unwrap();
+    let args = [
+        "fit",
+        "start.json",
+        "31_concentric_synthetic1000.dat",
+        "34_quickrelease_synthetic1000.dat",
+        "--param",
+        "muscle.f_ae_max",
+        "--param",
+        "muscle.d_pde_max",
+        "--profile",
+        "--profile-points",
+        "5",
+        "-o",
+        "out",
+        "-q",
+    ];
+    let o = sedof(tmp.path(), &[&args[..], &["--json"]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let r = json(&o);
+    assert_eq!((r["kind"].as_str(), r["weights"].as_str()), (Some("mixed"), Some("noise")));
+    assert!(r["unit"].is_null() && r["rms_after"].is_null(), "mixed kinds have no common unit");
+    // Each record's noise is estimated from the record alone, near what was added.
+    for (i, (kind, sigma)) in [("concentric", 5e-4), ("quickrelease", 0.05)].into_iter().enumerate() {
+        let rec = &r["after"][i];
+        assert_eq!(rec["kind"], kind);
+        let n = rec["noise"].as_f64().unwrap();
+        assert!(n > 0.6 * sigma && n < 1.6 * sigma, "{kind}: noise {n} vs {sigma}");
+        assert!(rec["rms"].as_f64().unwrap() < 2.5 * sigma, "{kind}: the joint fit leaves only the noise");
+    }
+    let f = &r["params"][0];
+    assert!((f["value"].as_f64().unwrap() - 27.0).abs() < 0.27, "{f}");
+    // Covariance and correlation in the order of params.
+    let (cov, corr) = (&r["covariance"], &r["correlation"]);
+    assert_eq!(cov[0][1], cov[1][0]);
+    assert_eq!((corr[0][0].as_f64(), corr[1][1].as_f64()), (Some(1.0), Some(1.0)));
+    let c01 = corr[0][1].as_f64().unwrap();
+    let expect = cov[0][1].as_f64().unwrap() / (cov[0][0].as_f64().unwrap() * cov[1][1].as_f64().unwrap()).sqrt();
+    assert!((c01 - expect).abs() < 1e-12 && c01.abs() < 1.0);
+    // Profiles: an interval around each value, and both files per parameter.
+    for (i, p) in r["profiles"].as_array().unwrap().iter().enumerate() {
+        let value = r["params"][i]["value"].as_f64().unwrap();
+        assert_eq!(p["flat"], false, "{p}");
+        assert!(p["lower"].as_f64().unwrap() < value && value < p["upper"].as_f64().unwrap(), "{p}");
+        let path = p["path"].as_str().unwrap();
+        let csv = std::fs::read_to_string(tmp.path().join(format!("out/profile-{path}.csv"))).unwrap();
+        assert_eq!(csv.lines().count(), 1 + p["points"].as_array().unwrap().len());
+        assert!(tmp.path().join(format!("out/profile-{path}.svg")).is_file());
+    }
+    // The text output shows the correlation table and the per-record noise.
+    let o = sedof(tmp.path(), &args);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("correlation:") && text.contains("(noise ") && text.contains("95 % interval"), "{text}");
+}
+
+#[test]
 fn mismatched_or_broken_inputs_are_invalid_input() {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("bad.dat"), "time\tforce\n0.0\t1.0\n0.1\toops\n").unwrap();
