@@ -71,7 +71,7 @@ pub fn noise_level(data: &Dataset) -> f64 {
     } else {
         scaled.sort_by(f64::total_cmp);
         let n = scaled.len();
-        let median = if n % 2 == 1 { scaled[n / 2] } else { 0.5 * (scaled[n / 2 - 1] + scaled[n / 2]) };
+        let median = 0.5 * (scaled[(n - 1) / 2] + scaled[n / 2]);
         1.4826 * median
     };
     if sigma > 0.0 {

@@ -17,14 +17,15 @@ const PATHS: [&str; 4] = ["muscle.f_ae_max", "muscle.d_pde_max", "muscle.closure
 const NOISE: f64 = 0.001;
 const REPEATS: usize = 8;
 
-/// A release at 20 ms, while the activation still rises, against `mass` kg.
+/// Excitation on at 2 ms and a release at 20 ms, while the activation still rises,
+/// against `mass` kg.
 fn scenario(mass: f64) -> Value {
     json!({
         "name": "gearing-recovery", "duration": 0.06, "output": {"rate": 2000},
         "muscle": {"f_ae_max": 30.0, "d_pde_max": 1000.0, "r_pde": 0.05,
                    "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000.0},
                    "closure": {"type": "gearing", "kappa": 0.2}},
-        "excitation": {"type": "steps", "points": [[0.0, 1.0]]},
+        "excitation": {"type": "steps", "points": [[0.0, 0.0], [0.002, 1.0]]},
         "activation_dynamics": {"type": "first_order", "tau_act": 0.04, "tau_deact": 0.04},
         "protocol": {"type": "inertial", "length": 0.06, "release": 0.02, "mass": mass}
     })
@@ -99,20 +100,20 @@ fn gearing_parameters_are_recovered_with_honest_standard_errors() {
         assert!(r.converged, "{}", r.stop);
         let x: Vec<f64> = r.params.iter().map(|p| p.value).collect();
         let se: Vec<f64> = r.params.iter().map(|p| p.std_error.expect("a standard error")).collect();
-        for k in 0..4 {
-            assert!((x[k] - TRUE[k]).abs() < 3.0 * se[k], "{}: {} ± {} vs the true {}", PATHS[k], x[k], se[k], TRUE[k]);
+        for (((path, x), se), truth) in PATHS.iter().zip(&x).zip(&se).zip(TRUE) {
+            assert!((x - truth).abs() < 3.0 * se, "{path}: {x} ± {se} vs the true {truth}");
         }
         let rms = r.after.iter().map(|c| c.rms).sum::<f64>() / 2.0;
         assert!((rms / NOISE - 1.0).abs() < 0.3, "residual RMS {rms} vs the noise {NOISE}");
         estimates.push(x);
         errors.push(se);
     }
-    for k in 0..4 {
+    for (k, path) in PATHS.iter().enumerate() {
         let mean = estimates.iter().map(|x| x[k]).sum::<f64>() / REPEATS as f64;
         let spread = (estimates.iter().map(|x| (x[k] - mean).powi(2)).sum::<f64>() / (REPEATS - 1) as f64).sqrt();
         let se = errors.iter().map(|e| e[k]).sum::<f64>() / REPEATS as f64;
         let ratio = se / spread;
-        println!("{}: mean {mean:.6e}, spread {spread:.3e}, mean standard error {se:.3e}, ratio {ratio:.2}", PATHS[k]);
-        assert!((0.5..=2.0).contains(&ratio), "{}: standard error {se} vs spread {spread}", PATHS[k]);
+        println!("{path}: mean {mean:.6e}, spread {spread:.3e}, mean standard error {se:.3e}, ratio {ratio:.2}");
+        assert!((0.5..=2.0).contains(&ratio), "{path}: standard error {se} vs spread {spread}");
     }
 }
