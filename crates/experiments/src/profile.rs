@@ -160,7 +160,7 @@ fn interval(points: &[ProfilePoint], optimum: f64) -> (Option<f64>, Option<f64>)
     let cross = |seq: &mut dyn Iterator<Item = &ProfilePoint>| {
         let (mut x0, mut d0) = (optimum, 0.0);
         for p in seq {
-            let Some(d) = p.delta else { return None };
+            let d = p.delta?;
             if d >= THRESHOLD {
                 return Some(x0 + (THRESHOLD - d0) / (d - d0) * (p.value - x0));
             }
