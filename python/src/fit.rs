@@ -8,7 +8,7 @@ use crate::json;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use sedof_core::scenario::shipped;
-use sedof_experiments::fit::{self, FitError, FitOptions};
+use sedof_experiments::fit::{fit as fit_records, FitError, FitOptions};
 use sedof_experiments::fit_input::{InputError, Request};
 use sedof_experiments::noise::Weights;
 use sedof_experiments::{fit_report, profile, profile_report};
@@ -85,7 +85,7 @@ pub fn fit<'py>(
         if let Some(t) = threads {
             opts.threads = t;
         }
-        let r = fit::fit(&prepared.cases, &prepared.params, &opts)?;
+        let r = fit_records(&prepared.cases, &prepared.params, &opts)?;
         let mut doc = fit_report::to_json(&r);
         if profile {
             let p = profile::profiles(&prepared.cases, &r, &opts, profile_points)?;
