@@ -33,6 +33,7 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tools::hill, m)?)?;
     m.add_function(wrap_pyfunction!(tools::validate, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_core_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(run::_run_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

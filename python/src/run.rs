@@ -9,7 +9,7 @@
 use crate::json;
 use crate::recorder::{self, Recorder};
 use crate::scenario::PyScenario;
-use numpy::PyArray1;
+use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyKeyError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -146,7 +146,7 @@ impl PyRun {
                 "{what}: this run kept no samples (outputs=\"summary\"); run it with outputs=\"samples\""
             ))),
             None => Err(PyValueError::new_err(format!(
-                "{what}: this run was read from a file and holds its columns, not the run; run the scenario to write files"
+                "{what}: this run was read from a file or unpickled and holds its columns, not the run; run the scenario to write files"
             ))),
         }
     }
@@ -286,9 +286,63 @@ impl PyRun {
         .map_err(|e| PyOSError::new_err(format!("write_csv {shown}: {e}")))
     }
 
+    /// Pickling (a Run crosses processes, as in `sedof.dask.map_runs`) as plain data:
+    /// columns, units, summary (its JSON text) and events. The Run unpickled holds
+    /// those, not the run: like one read from a file, it writes no files.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let state = PyDict::new(py);
+        state.set_item("names", self.names.iter().map(|n| n.as_ref()).collect::<Vec<_>>())?;
+        state.set_item("units", self.units.iter().map(|u| u.as_ref()).collect::<Vec<_>>())?;
+        state.set_item("arrays", self.arrays.iter().map(|a| a.bind(py)).collect::<Vec<_>>())?;
+        state.set_item("summary", self.summary.to_string())?;
+        let events: Vec<_> = self.events.iter().map(|e| (e.kind.as_ref(), e.t, e.jump, e.work, e.loss)).collect();
+        state.set_item("events", events)?;
+        state.set_item("kept_samples", self.kept_samples)?;
+        let rebuild = py.import("sedof._sedof")?.getattr("_run_from_state")?;
+        Ok((rebuild, (state,)))
+    }
+
     fn __repr__(&self) -> String {
         let status = self.summary.get("status").and_then(Value::as_str).unwrap_or("read");
         let name = self.summary.get("scenario").and_then(Value::as_str).unwrap_or("?");
         format!("Run({name:?}, status={status}, samples={}, columns={})", self.__len__(), self.columns().len())
     }
+}
+
+/// A Run from the state its `__reduce__` gave (columns, units, summary text, events).
+#[pyfunction]
+pub fn _run_from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Py<PyRun>> {
+    let item = |k: &str| {
+        state
+            .get_item(k)?
+            .ok_or_else(|| PyValueError::new_err(format!("Run state: no {k:?} (not a pickled sedof.Run)")))
+    };
+    let names: Vec<String> = item("names")?.extract()?;
+    let units: Vec<String> = item("units")?.extract()?;
+    let arrays: Vec<Py<PyArray1<f64>>> = item("arrays")?.extract()?;
+    let text: String = item("summary")?.extract()?;
+    let summary = sedof_core::scenario::read::parse_json(&text)
+        .map_err(|e| PyValueError::new_err(format!("Run state: summary: {e}")))?;
+    let events: Vec<(String, f64, f64, f64, f64)> = item("events")?.extract()?;
+    let kept_samples: bool = item("kept_samples")?.extract()?;
+    // A run that kept no samples has its column names but no arrays.
+    if names.len() != units.len() || (kept_samples && names.len() != arrays.len()) {
+        return Err(PyValueError::new_err("Run state: names, units and arrays differ in length"));
+    }
+    let len = arrays.first().map_or(0, |a| a.bind(py).len());
+    let run = PyRun {
+        names: names.into_iter().map(Cow::Owned).collect(),
+        units: units.into_iter().map(Cow::Owned).collect(),
+        arrays,
+        summary,
+        summary_py: OnceLock::new(),
+        events: events
+            .into_iter()
+            .map(|(kind, t, jump, work, loss)| EventRow { kind: Cow::Owned(kind), t, jump, work, loss })
+            .collect(),
+        kept_samples,
+        len,
+        recorded: None,
+    };
+    Py::new(py, run)
 }
