@@ -50,6 +50,12 @@ uneven runs and to lose little when a worker dies, few enough that each task car
 many runs (a task costs the scheduler about a millisecond)."""
 
 
+REDUCE_BATCH = 64
+"""With `reduce`, a worker makes a chunk's runs this many at a time and keeps only their
+reduced values, so it holds the samples of at most this many runs at once (a 10 kHz run
+of 0.35 s is about 1.1 MB of columns)."""
+
+
 def _checked(i: int, item: Any) -> Scenario:
     """Item `i` of the input as a checked scenario, or the error naming index `i`."""
     try:
@@ -81,23 +87,28 @@ def _wire_text(s: Scenario) -> str:
 
 def _run_chunk(texts: list[str], outputs: str, reduce: Optional[Callable[[Run], Any]] = None) -> tuple:
     """On a worker: checks the chunk's scenarios again and runs them with one
-    `run_many`. Returns ``("ok", runs)`` (``("ok", [reduce(run), ...])`` with a
-    `reduce`), or the first failure as plain data (``("scenario", index, message,
-    problems)`` or ``("solver", index, message, kind, time, partial)``, index within the
-    chunk), so that a run's own failure is reported, not retried."""
+    `run_many` (with a `reduce`: one per REDUCE_BATCH scenarios, each reduced before the
+    next). Returns ``("ok", runs)`` (``("ok", [reduce(run), ...])``), or the first
+    failure as plain data (``("scenario", index, message, problems)`` or ``("solver",
+    index, message, kind, time, partial)``, index within the chunk), so that a run's own
+    failure is reported, not retried."""
     scenarios = []
     for i, text in enumerate(texts):
         try:
             scenarios.append(Scenario(json.loads(text)))
         except ScenarioError as e:
             return ("scenario", i, f"on the worker: {e}", list(getattr(e, "problems", [])))
-    try:
-        runs = run_many(scenarios, threads=1, outputs=outputs)
-    except ScenarioError as e:
-        return ("scenario", e.index, str(e), list(getattr(e, "problems", [])))
-    except SolverError as e:
-        return ("solver", e.index, str(e), e.kind, e.time, e.partial)
-    return ("ok", runs if reduce is None else [reduce(r) for r in runs])
+    step = max(1, len(scenarios)) if reduce is None else REDUCE_BATCH
+    values: list[Any] = []
+    for start in range(0, len(scenarios), step):
+        try:
+            runs = run_many(scenarios[start : start + step], threads=1, outputs=outputs)
+        except ScenarioError as e:
+            return ("scenario", start + e.index, str(e), list(getattr(e, "problems", [])))
+        except SolverError as e:
+            return ("solver", start + e.index, str(e), e.kind, e.time, e.partial)
+        values.extend(runs if reduce is None else (reduce(r) for r in runs))
+    return ("ok", values)
 
 
 def _raise_failure(result: tuple, start: int) -> None:

@@ -97,6 +97,12 @@ def test_a_failed_run_raises_the_first_failure_with_its_index_in_the_input(clien
     assert e.value.index == 5 and e.value.kind == "step_budget" and e.value.time > 0.09
     assert e.value.partial.summary["status"] == "failed" and len(e.value.partial) == 956
     assert e.value.partial.t[-1] < e.value.time
+    # with reduce, a chunk runs REDUCE_BATCH at a time: the index still counts the whole input
+    many = ramps(80)
+    many[70] = scenarios[5]
+    with pytest.raises(sedof.SolverError, match=r"scenarios\[70\]") as e:
+        sedof.dask.map_runs(client, many, outputs="samples", chunk=80, reduce=len)
+    assert e.value.index == 70 and sedof.dask.REDUCE_BATCH < 70
 
 
 def test_a_scenario_without_an_initial_state_is_named_by_index(client):
