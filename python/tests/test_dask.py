@@ -74,7 +74,8 @@ def test_default_chunks_are_about_four_per_worker_thread_and_any_chunk_gives_the
 
 def test_dicts_paths_and_names_travel_as_checked_json(client):
     qr = sedof.Scenario.load("quick-release")
-    inputs = [qr.to_dict(), "quick-release", str(pathlib.Path(__file__).parents[2] / "scenarios" / "quick-release.json")]
+    path = pathlib.Path(__file__).parents[2] / "scenarios" / "quick-release.json"
+    inputs = [qr.to_dict(), "quick-release", str(path), path]
     got = sedof.dask.map_runs(client, inputs)
     expected = sedof.run(qr, outputs="summary")
     for g in got:
