@@ -1,6 +1,7 @@
 """SolverError: every run error kind a scenario can reach, with the CLI's kind and time,
 and the partial run holding every sample before the failure (as the CLI's CSV does)."""
 
+import numpy as np
 import pytest
 
 import sedof
@@ -21,12 +22,38 @@ STEP_PAST_SLACK = {
     "output": {"rate": 1000},
 }
 
-# (kind, shipped scenario, --set overrides): each reaches its kind on any machine.
+# (kind, shipped scenario, --set overrides): each reaches its kind on any machine (the
+# runs are deterministic: no kind here depends on timing).
 CASES = [
     ("step_budget", "isometric-tetanus", {"solver.max_steps": 40}),
     ("length_collapse", "quick-release", {"duration": 1}),
     ("pushing_force", "quick-release", {"muscle.serial_damping": {"d_se_max": 0.1, "r_se": 0.01}}),
+    # atol = 1e-30 on states of order 1e-2 m and 1 J: the tolerance asks for more digits
+    # than double precision holds, and at the release (t = 0.2 s) dopri5's step falls
+    # below what t resolves.
+    ("step_size_underflow", "quick-release",
+     {"solver.method": "dopri5", "solver.rtol": 1e-14, "solver.atol": 1e-30, "output.rate": 1000}),
+    # Hatze's rho has its pole at l_AE / l_opt = k = 2.9: stretching the tetanised muscle
+    # at 50 mm/s carries l_AE from 49 mm past k * l_opt = 145 mm (at t = 2.87 s).
+    ("hatze_range", "isometric-tetanus-hatze",
+     {"duration": 3.0, "output.rate": 1000,
+      "protocol": {"type": "isovelocity", "length": 0.06, "start": 0.1, "velocity": 0.05}}),
+    # A subnormal R_PDE (1e-310), which the checker accepts: c_h0 = A_rel^2 (Eqs. 23-25)
+    # underflows to 0 and l_M,max (Eq. 15, growing as 1/R_PDE) overflows to infinity, so
+    # the maintenance heat rate in the state derivative (Eq. 22) is 0 * inf = NaN, and
+    # BDF's Newton iterations fail on the first step (t = 0; the partial run holds the
+    # initial sample).
+    ("solver_failure", "quick-release", {"solver.method": "bdf", "muscle.r_pde": 1e-310, "output.rate": 1000}),
 ]
+
+
+def same_cells(column, csv_column):
+    """A Run column against the CLI's CSV column: the finite values bit for bit, and NaN
+    exactly where the CSV has an empty cell (the CSV cannot carry a NaN's bits: the
+    solver_failure case computes its maintenance heat rate as 0 * inf, a NaN with the
+    sign bit set, which the CSV writes as an empty cell like any other)."""
+    nan = np.isnan(column)
+    return bool(np.array_equal(nan, np.isnan(csv_column))) and same_bits(column[~nan], csv_column[~nan])
 
 
 def scenario_with(name, sets):
@@ -56,8 +83,10 @@ def test_a_failed_run_raises_the_cli_kind_with_time_and_partial_run(tmp_path, ki
     assert err.partial.summary["error"] == theirs["error"]
     csv = read_csv(out)
     assert 0 < len(err.partial) == len(csv["t"]) < err.partial.summary["expected_samples"]
+    # Every sample of the partial run lies at or before the failure, on the output grid.
+    assert err.partial.t[-1] <= err.time
     for col, values in csv.items():
-        assert same_bits(err.partial[col], values), col
+        assert same_cells(err.partial[col], values), col
     assert isinstance(err, RuntimeError) and "t = " in str(err)
     # The partial run writes the CLI's partial CSV, byte for byte.
     err.partial.write_csv(tmp_path / "py.csv")
