@@ -6,8 +6,9 @@
 //! (`KeyboardInterrupt`) is raised.
 //!
 //! Several scenarios share `threads` runners that take the next one in input order, set
-//! up its problem, run it and build its summary; each result lands in its scenario's slot, so the results come back in input order and
-//! each is the run one `integrate::run` of that problem gives on its own.
+//! up its problem, run it and build its summary; each result lands in its scenario's
+//! slot, so the results come back in input order and each is the run one
+//! `integrate::run` of that problem gives on its own.
 
 use crate::pool;
 use crate::recorder::Recorder;
@@ -18,7 +19,7 @@ use sedof_core::problem::{Problem, SetupError};
 use sedof_core::scenario::Scenario;
 use serde_json::Value;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
 
 /// How often the waiting thread looks for signals.
@@ -37,25 +38,23 @@ pub struct Done {
 /// What became of one scenario: its run, or why it could not be set up.
 pub type Outcome = Result<Done, SetupError>;
 
-/// What a runner reports.
-enum Message {
-    /// Scenario `i` was set up and run, or could not be set up.
-    Ran(usize, Box<Outcome>),
-    /// A runner has no more work (or its job panicked).
-    Ended,
-}
-
-/// Sends `Ended` when dropped, also when the runner panics.
-struct EndGuard(mpsc::Sender<Message>);
+/// Sends a note when dropped (when its runner ends, also by a panic).
+struct EndGuard(mpsc::Sender<()>);
 
 impl Drop for EndGuard {
     fn drop(&mut self) {
-        let _ = self.0.send(Message::Ended);
+        let _ = self.0.send(());
     }
 }
 
 /// Sets up and runs every scenario on `threads` runners (GIL released: the problems are
 /// set up and the summaries built on the workers too); results in input order.
+///
+/// Each runner puts its results straight into their slots and tells the calling thread
+/// only when it has no more work: the calling thread sleeps until then (waking every
+/// [`POLL`] for signals), instead of waking, taking the GIL and giving it back once per
+/// run, which cost a context switch per run and took CPU from the runners on a machine
+/// with as many cores as runners.
 pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, threads: usize) -> PyResult<Vec<Outcome>> {
     let scenarios = Arc::new(scenarios);
     let n = scenarios.len();
@@ -65,11 +64,12 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
     let runners = threads.clamp(1, n);
     let cancel = Arc::new(AtomicBool::new(false));
     let next = Arc::new(AtomicUsize::new(0));
-    let (tx, rx) = mpsc::channel::<Message>();
+    let slots: Arc<Mutex<Vec<Option<Outcome>>>> = Arc::new(Mutex::new((0..n).map(|_| None).collect()));
+    let (tx, rx) = mpsc::channel::<()>();
     let jobs = (0..runners)
         .map(|_| {
-            let (scenarios, cancel, next, guard) =
-                (scenarios.clone(), cancel.clone(), next.clone(), EndGuard(tx.clone()));
+            let (scenarios, cancel, next, slots, guard) =
+                (scenarios.clone(), cancel.clone(), next.clone(), slots.clone(), EndGuard(tx.clone()));
             Box::new(move || {
                 let control = Control { cancel: Some(cancel) };
                 loop {
@@ -84,9 +84,7 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
                             sedof_core::summary::summary(&scenarios[i], &problem, &report, report.wall_time_s);
                         Done { recorder, report, summary }
                     });
-                    if guard.0.send(Message::Ran(i, Box::new(outcome))).is_err() {
-                        break;
-                    }
+                    slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
                 }
                 drop(guard);
             }) as Box<dyn FnOnce() + Send>
@@ -94,21 +92,16 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
         .collect();
     drop(tx);
     pool::submit(jobs).map_err(|e| PyRuntimeError::new_err(format!("cannot start run threads: {e}")))?;
-    let mut slots: Vec<Option<Outcome>> = (0..n).map(|_| None).collect();
-    let (mut got, mut ended) = (0, 0);
+    let mut ended = 0;
     let mut rx = rx;
-    while got < n && ended < runners {
+    while ended < runners {
         let (back, msg) = py.detach(move || {
             let msg = rx.recv_timeout(POLL);
             (rx, msg)
         });
         rx = back;
         match msg {
-            Ok(Message::Ran(i, done)) => {
-                slots[i] = Some(*done);
-                got += 1;
-            }
-            Ok(Message::Ended) => ended += 1,
+            Ok(()) => ended += 1,
             Err(mpsc::RecvTimeoutError::Disconnected) => break,
             Err(mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(e) = py.check_signals() {
@@ -118,6 +111,7 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
             }
         }
     }
+    let slots = std::mem::take(&mut *slots.lock().unwrap_or_else(|e| e.into_inner()));
     slots
         .into_iter()
         .map(|d| d.ok_or_else(|| PyRuntimeError::new_err("a run did not finish (its thread ended early)")))
