@@ -67,6 +67,15 @@ impl Problem {
     /// Evaluates every quantity at `(t, y)` in phase `ph`.
     #[inline]
     pub fn snapshot(&self, ph: &Phase, t: f64, y: &[f64]) -> Snapshot {
+        self.evaluate(ph, t, y)
+    }
+
+    /// The body of [`Problem::snapshot`], always inlined: in [`Problem::rhs`] (about 600
+    /// calls in a 0.3 s ramp) the snapshot then stays in registers and the quantities the
+    /// derivative does not read are never computed, where an out-of-line call built and
+    /// copied the whole struct. The same operations in the same order: the same numbers.
+    #[inline(always)]
+    fn evaluate(&self, ph: &Phase, t: f64, y: &[f64]) -> Snapshot {
         let lay = &ph.layout;
         let m = &self.muscle;
         let mut s = Snapshot { t, ..Snapshot::default() };
@@ -114,6 +123,7 @@ impl Problem {
         s
     }
 
+    #[inline(always)]
     fn equilibrium(&self, ph: &Phase, s: &mut Snapshot) {
         let m = &self.muscle;
         s.f_ae = s.f_m0;
@@ -167,6 +177,7 @@ impl Problem {
         s.f_pde = s.d_pde * s.v_ae;
     }
 
+    #[inline(always)]
     fn gearing(&self, ph: &Phase, kappa: f64, s: &mut Snapshot) {
         let hill = self.hill;
         match ph.mech {
@@ -191,12 +202,12 @@ impl Problem {
     /// The state derivative `dy/dt` at `(t, y)`, written into `dy`.
     #[inline]
     pub fn rhs(&self, ph: &Phase, t: f64, y: &[f64], dy: &mut [f64]) {
-        let s = self.snapshot(ph, t, y);
+        let s = self.evaluate(ph, t, y);
         write_derivative(&ph.layout, &s, self, dy);
     }
 }
 
-#[inline]
+#[inline(always)]
 fn write_derivative(lay: &Layout, s: &Snapshot, p: &Problem, dy: &mut [f64]) {
     if let Some(i) = lay.l_se {
         dy[i] = s.v_se;
