@@ -15,6 +15,7 @@ Usage (needs the package and scipy: pip install ./python scipy; not run in CI):
 Every figure is the best of several sittings (the machine is shared).
 """
 import argparse
+import os
 import pathlib
 import subprocess
 import sys
@@ -32,6 +33,19 @@ def best(f, sittings):
         t = time.perf_counter()
         f()
         out.append(time.perf_counter() - t)
+    return min(out)
+
+
+def best_with_cpu(f, sittings):
+    """The sitting with the least wall time: (wall s, CPU s of the whole process in it).
+    CPU time counts every thread of this process and no other process, so unlike wall
+    time it does not grow when the shared machine is busy (apart from cache effects)."""
+    out = []
+    for _ in range(sittings):
+        c = time.process_time()
+        t = time.perf_counter()
+        f()
+        out.append((time.perf_counter() - t, time.process_time() - c))
     return min(out)
 
 
@@ -92,10 +106,14 @@ def many(n, scipy_n):
     base = ramp_scenario()
     vs = velocities(n)
     scs = [base.set("protocol.velocity", v) for v in vs]
-    one = best(lambda: sedof.run_many(scs, threads=1, outputs="summary"), 3)
-    two = best(lambda: sedof.run_many(scs, threads=2, outputs="summary"), 3)
+    load = os.getloadavg()
+    one, one_cpu = best_with_cpu(lambda: sedof.run_many(scs, threads=1, outputs="summary"), 3)
+    two, two_cpu = best_with_cpu(lambda: sedof.run_many(scs, threads=2, outputs="summary"), 3)
     runs = sedof.run_many(scs, threads=2, outputs="summary")
-    print(f"run_many: {n} ramps, 1 thread {one:.3f} s, 2 threads {two:.3f} s: {one / two:.2f}x")
+    print(f"run_many: {n} ramps, 1 thread {one:.3f} s, 2 threads {two:.3f} s: {one / two:.2f}x"
+          f" (load average before: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; {os.cpu_count()} cores)")
+    print(f"run_many CPU time per ramp (all threads of this process): 1 thread {one_cpu / n * 1e6:.1f} us,"
+          f" 2 threads {two_cpu / n * 1e6:.1f} us; wall per ramp: {one / n * 1e6:.1f} us, {two / n * 1e6:.1f} us")
 
     def final_force(v):
         y0 = [scipy_c1.l_se_equilibrium(1.0)]
@@ -105,15 +123,20 @@ def many(n, scipy_n):
 
     step = max(1, n // scipy_n)
     picked = list(range(0, n, step))[:scipy_n]
+    c = time.process_time()
     t = time.perf_counter()
     forces = [final_force(vs[i]) for i in picked]
     scipy_s = time.perf_counter() - t
+    scipy_cpu = (time.process_time() - c) / len(picked)
     scipy_per_run = scipy_s / len(picked)
     diff = max(abs(forces[j] - runs[i].summary["final"]["f_m"]) for j, i in enumerate(picked))
     print(f"scipy LSODA loop: {len(picked)} ramps {scipy_s:.2f} s = {scipy_per_run * 1e3:.3f} ms per ramp;"
           f" sedof 2 threads {two / n * 1e6:.1f} us per ramp: {scipy_per_run / (two / n):.0f}x;"
           f" 1 thread: {scipy_per_run / (one / n):.0f}x; largest |F_M difference| {diff:.2e} N"
           f" (of {np.max(forces):.2f} N)")
+    print(f"CPU time per ramp: scipy {scipy_cpu * 1e3:.3f} ms, sedof {one_cpu / n * 1e6:.1f} us (1 thread),"
+          f" {two_cpu / n * 1e6:.1f} us (2 threads): {scipy_cpu / (one_cpu / n):.0f}x, {scipy_cpu / (two_cpu / n):.0f}x"
+          f" (load average now: {os.getloadavg()[0]:.2f})")
 
 
 def numpy_figure():
