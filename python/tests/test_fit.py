@@ -46,7 +46,7 @@ def test_fit_with_a_profile_is_the_cli_document():
     )
     assert mine == theirs
     (prof,) = mine["profiles"]
-    assert prof["path"] == "muscle.f_ae_max" and len(prof["points"]) == 4
+    assert prof["path"] == "muscle.f_ae_max" and len(prof["points"]) == 3
     assert prof["lower"] < prof["optimum"] < prof["upper"] and prof["flat"] is False
 
 

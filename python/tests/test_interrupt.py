@@ -13,6 +13,18 @@ from conftest import REPO
 LONG = REPO / "bench" / "scenarios" / "cycles-100s.json"
 
 
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    """Ctrl-C as in a notebook or a terminal: Python's own SIGINT handler installed.
+
+    A process started in the background by a non-interactive shell (a CI runner, `cmd &`
+    in a script) inherits SIGINT as ignored, and Python then leaves it ignored; these tests
+    must not depend on how pytest was started."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def long_scenario():
     """The 100 s activation cycles held on to 10 000 s: about 20 s of work here."""
     return sedof.Scenario.load(LONG).set("duration", 1e4)

@@ -19,6 +19,9 @@ pub fn correlation(cov: &[Vec<f64>]) -> Vec<Vec<Option<f64>>> {
             row.iter()
                 .enumerate()
                 .map(|(j, c)| match (sd[i], sd.get(j).copied().flatten()) {
+                    // A parameter's correlation with itself is exactly 1; `c / (a a)` with
+                    // `a = sqrt(c)` can round to 1 - 1 ulp.
+                    (Some(_), Some(_)) if i == j => Some(1.0),
                     (Some(a), Some(b)) => Some((c / (a * b)).clamp(-1.0, 1.0)),
                     _ => None,
                 })

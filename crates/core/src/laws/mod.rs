@@ -15,6 +15,7 @@ mod force_length;
 mod parallel;
 mod serial;
 mod table;
+mod table_spring;
 
 pub use damping::{ParallelDamper, SerialDamper};
 pub use eccentric::EccentricDamping;

@@ -13,6 +13,7 @@
 //!   forces strictly increasing (the rule of the SE table); beyond the last point the last
 //!   slope continues.
 
+use super::table_spring;
 use super::Table;
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -177,15 +178,7 @@ impl ParallelElastic for ParallelLaw {
             Self::Linear(law) => law.force(l),
             Self::Power(law) => law.force(l),
             Self::Exponential(law) => law.force(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.value(l).max(0.0)
-                } else {
-                    t.ys()[t.ys().len() - 1] + t.end_slope() * (l - t.x_max())
-                }
-            }
+            Self::Table(t) => table_spring::force(t, l),
             Self::Custom(law) => law.force(l),
         }
     }
@@ -196,15 +189,7 @@ impl ParallelElastic for ParallelLaw {
             Self::Linear(law) => law.stiffness(l),
             Self::Power(law) => law.stiffness(l),
             Self::Exponential(law) => law.stiffness(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.slope(l)
-                } else {
-                    t.end_slope()
-                }
-            }
+            Self::Table(t) => table_spring::stiffness(t, l),
             Self::Custom(law) => law.stiffness(l),
         }
     }
@@ -214,17 +199,7 @@ impl ParallelElastic for ParallelLaw {
             Self::Linear(law) => law.energy(l),
             Self::Power(law) => law.energy(l),
             Self::Exponential(law) => law.energy(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.integral(l)
-                } else {
-                    let f_end = t.ys()[t.ys().len() - 1];
-                    let u = l - t.x_max();
-                    t.integral(t.x_max()) + f_end * u + 0.5 * t.end_slope() * u * u
-                }
-            }
+            Self::Table(t) => table_spring::energy(t, l),
             Self::Custom(law) => law.energy(l),
         }
     }

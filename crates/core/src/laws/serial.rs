@@ -8,6 +8,7 @@
 //! * `table`: a strictly increasing table whose first point has zero force (that point is
 //!   the slack length); beyond the last point the last slope continues.
 
+use super::table_spring;
 use super::Table;
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -154,15 +155,7 @@ impl SerialElastic for SerialLaw {
         match self {
             Self::Linear(law) => law.force(l),
             Self::ToeLinear(law) => law.force(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.value(l).max(0.0)
-                } else {
-                    t.ys()[t.ys().len() - 1] + t.end_slope() * (l - t.x_max())
-                }
-            }
+            Self::Table(t) => table_spring::force(t, l),
             Self::Custom(law) => law.force(l),
         }
     }
@@ -172,15 +165,7 @@ impl SerialElastic for SerialLaw {
         match self {
             Self::Linear(law) => law.stiffness(l),
             Self::ToeLinear(law) => law.stiffness(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.slope(l)
-                } else {
-                    t.end_slope()
-                }
-            }
+            Self::Table(t) => table_spring::stiffness(t, l),
             Self::Custom(law) => law.stiffness(l),
         }
     }
@@ -189,17 +174,7 @@ impl SerialElastic for SerialLaw {
         match self {
             Self::Linear(law) => law.energy(l),
             Self::ToeLinear(law) => law.energy(l),
-            Self::Table(t) => {
-                if l <= t.x_min() {
-                    0.0
-                } else if l <= t.x_max() {
-                    t.integral(l)
-                } else {
-                    let f_end = t.ys()[t.ys().len() - 1];
-                    let u = l - t.x_max();
-                    t.integral(t.x_max()) + f_end * u + 0.5 * t.end_slope() * u * u
-                }
-            }
+            Self::Table(t) => table_spring::energy(t, l),
             Self::Custom(law) => law.energy(l),
         }
     }

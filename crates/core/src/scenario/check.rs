@@ -3,7 +3,7 @@
 
 use super::check_eccentric::eccentric;
 use super::check_parallel::parallel;
-use super::check_table::{interpolation, table_points};
+use super::check_table::{interpolation, spring_table, table_points};
 use super::options::{grid_count, Initial, Method, OutputOptions, SolverOptions};
 use super::protocol::Protocol;
 use super::read::{join, number, pairs, show, Issue, Issues, Obj, Rule};
@@ -319,45 +319,7 @@ fn serial(v: &Value, is: &mut Issues) -> Option<SerialLaw> {
                 df0: df0?,
             }))
         }
-        Some("table") => {
-            let interp = interpolation(&mut o, is);
-            let pts = table_points(&mut o, is);
-            let mut ok = pts.is_some() && interp.is_some();
-            if let Some(pts) = &pts {
-                if pts[0].1 != 0.0 {
-                    is.push("muscle.serial.points.0.1", pts[0].1, "must be 0 (the first point is the slack length)");
-                    ok = false;
-                }
-                if pts[0].0 <= 0.0 {
-                    is.push("muscle.serial.points.0.0", pts[0].0, "must be > 0 (a slack length)");
-                    ok = false;
-                }
-                for (i, w) in pts.windows(2).enumerate() {
-                    if w[1].1 <= w[0].1 {
-                        is.push(
-                            &format!("muscle.serial.points.{}.1", i + 1),
-                            w[1].1,
-                            format!(
-                                "forces must increase strictly (previous {}): the SE law must be invertible",
-                                w[0].1
-                            ),
-                        );
-                        ok = false;
-                        break;
-                    }
-                }
-            }
-            if ok {
-                let pts = pts.unwrap();
-                Some(SerialLaw::Table(Table::new(
-                    pts.iter().map(|p| p.0).collect(),
-                    pts.iter().map(|p| p.1).collect(),
-                    interp.unwrap(),
-                )))
-            } else {
-                None
-            }
-        }
+        Some("table") => spring_table(&mut o, is, "the SE law must be invertible").map(SerialLaw::Table),
         Some(other) => o.unknown_tag("law", other, SERIAL_LAWS, is),
         None => None,
     })();

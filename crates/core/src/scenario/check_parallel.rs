@@ -1,9 +1,9 @@
 //! `muscle.parallel`: the optional parallel elastic element (issue 22), one of the laws
 //! of `laws/parallel.rs` tagged by `law`. Absent means none (the paper's model).
 
-use super::check_table::{interpolation, table_points};
+use super::check_table::spring_table;
 use super::read::{Issues, Obj, Rule};
-use crate::laws::{ExponentialParallel, LinearParallel, ParallelLaw, PowerParallel, Table};
+use crate::laws::{ExponentialParallel, LinearParallel, ParallelLaw, PowerParallel};
 use serde_json::Value;
 
 /// Allowed values of `muscle.parallel.law`.
@@ -53,39 +53,7 @@ pub(super) fn parallel(v: &Value, is: &mut Issues) -> Option<ParallelLaw> {
             }))
         }
         Some("table") => {
-            let interp = interpolation(&mut o, is);
-            let pts = table_points(&mut o, is);
-            let mut ok = pts.is_some() && interp.is_some();
-            if let Some(pts) = &pts {
-                if pts[0].1 != 0.0 {
-                    is.push("muscle.parallel.points.0.1", pts[0].1, "must be 0 (the first point is the slack length)");
-                    ok = false;
-                }
-                if pts[0].0 <= 0.0 {
-                    is.push("muscle.parallel.points.0.0", pts[0].0, "must be > 0 (a slack length)");
-                    ok = false;
-                }
-                for (i, w) in pts.windows(2).enumerate() {
-                    if w[1].1 <= w[0].1 {
-                        is.push(
-                            &format!("muscle.parallel.points.{}.1", i + 1),
-                            w[1].1,
-                            format!("forces must increase strictly (previous {}): a passive spring stiffens as it is stretched", w[0].1),
-                        );
-                        ok = false;
-                        break;
-                    }
-                }
-            }
-            if !ok {
-                return None;
-            }
-            let pts = pts?;
-            Some(ParallelLaw::Table(Table::new(
-                pts.iter().map(|p| p.0).collect(),
-                pts.iter().map(|p| p.1).collect(),
-                interp?,
-            )))
+            spring_table(&mut o, is, "a passive spring stiffens as it is stretched").map(ParallelLaw::Table)
         }
         Some(other) => o.unknown_tag("law", other, PARALLEL_LAWS, is),
         None => None,

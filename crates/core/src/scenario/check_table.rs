@@ -2,7 +2,7 @@
 //! `interpolation` and `points`, checked with the same rules everywhere.
 
 use super::read::{pairs, show, Issues, Obj};
-use crate::laws::Interpolation;
+use crate::laws::{Interpolation, Table};
 use serde_json::Value;
 
 /// `interpolation`: `"cubic"` (the default) or `"linear"`.
@@ -37,4 +37,40 @@ pub(super) fn table_points(o: &mut Obj, is: &mut Issues) -> Option<Vec<(f64, f64
         }
     }
     Some(pts)
+}
+
+/// A spring's force-length table (SE or PEE law `"table"`): `interpolation` and `points`,
+/// the first point at zero force and a positive slack length, and forces rising strictly
+/// (`why` says why the law needs that). `None` once an issue is recorded.
+pub(super) fn spring_table(o: &mut Obj, is: &mut Issues, why: &str) -> Option<Table> {
+    let interp = interpolation(o, is);
+    let pts = table_points(o, is);
+    let mut ok = pts.is_some() && interp.is_some();
+    let path = o.path_of("points");
+    if let Some(pts) = &pts {
+        if pts[0].1 != 0.0 {
+            is.push(&format!("{path}.0.1"), pts[0].1, "must be 0 (the first point is the slack length)");
+            ok = false;
+        }
+        if pts[0].0 <= 0.0 {
+            is.push(&format!("{path}.0.0"), pts[0].0, "must be > 0 (a slack length)");
+            ok = false;
+        }
+        for (i, w) in pts.windows(2).enumerate() {
+            if w[1].1 <= w[0].1 {
+                is.push(
+                    &format!("{path}.{}.1", i + 1),
+                    w[1].1,
+                    format!("forces must increase strictly (previous {}): {why}", w[0].1),
+                );
+                ok = false;
+                break;
+            }
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let pts = pts?;
+    Some(Table::new(pts.iter().map(|p| p.0).collect(), pts.iter().map(|p| p.1).collect(), interp?))
 }
