@@ -37,6 +37,7 @@ pub mod laws;
 pub mod model;
 pub mod problem;
 pub mod scenario;
+pub mod sensitivity;
 pub mod summary;
 #[doc(hidden)]
 pub mod test_models;

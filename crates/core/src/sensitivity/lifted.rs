@@ -1,0 +1,314 @@
+//! The checked problem's parameters lifted to a [`Real`]: every scalar the right-hand side
+//! reads, with its derivative lanes seeded from the sensitivity directions, and the laws
+//! written over `R` with the same operations, in the same order, as `crate::laws` (so the
+//! `f64` instantiation gives the same bits; `tests.rs` pins it).
+//!
+//! Laws and elements: Eq. (4) for the PDE coefficient, the force-length, serial and
+//! parallel elastic laws of `crate::laws`, first-order and Hatze activation dynamics
+//! (`crate::model::activation`), the maintenance heat rate of Eq. (22) with
+//! `l_M,max` of Eq. (15). Laws without differentiable parameters (tables, `Custom` trait
+//! objects) are differentiated with respect to the state through their analytic slope.
+
+use super::params::Field;
+use super::real::Real;
+use crate::laws::{ForceLength, ForceLengthLaw, ParallelElastic, ParallelLaw, SerialElastic, SerialLaw};
+use crate::model::activation::{ActivationDynamics, Drive, Hatze};
+use crate::model::Closure;
+use crate::problem::{Mechanics, Phase, Problem};
+use crate::scenario::Protocol;
+
+/// Force-length law over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Fl<'a, R> {
+    Plateau,
+    Linear { slope: R, l_ref: R },
+    Bell { l_opt: R, asc: (R, R), des: (R, R) },
+    Chain(&'a ForceLengthLaw),
+}
+
+/// Serial elastic law over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Se<'a, R> {
+    Linear { slack: R, k: R },
+    Toe { slack: R, du_nll: R, du_l: R, df0: R },
+    Chain(&'a SerialLaw),
+}
+
+/// Parallel elastic law over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Pee<'a, R> {
+    Linear { slack: R, k: R },
+    Power { slack: R, k: R, e: R },
+    Chain(&'a ParallelLaw),
+}
+
+/// Activation over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Act<R> {
+    Prescribed,
+    FirstOrder { tau_act: R, tau_deact: R, q_min: R },
+    Hatze(Hatze),
+}
+
+/// Every scalar the right-hand side reads, over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lifted<'a, R> {
+    pub f_ae_max: R,
+    pub d_max: R,
+    pub r: R,
+    pub fl: Fl<'a, R>,
+    pub serial: Se<'a, R>,
+    pub pee: Option<Pee<'a, R>>,
+    pub act: Act<R>,
+    /// `c_h0 · l_M,max` (Eqs. 15, 22): the maintenance heat rate per newton of `F_M,0`.
+    pub h0: R,
+    pub length: R,
+    pub velocity: R,
+    pub force: R,
+    pub mass: R,
+    pub gravity: R,
+    pub release: R,
+    pub initial_l_se: R,
+    protocol: &'a Protocol,
+    serial_law: &'a SerialLaw,
+}
+
+impl<'a, R: Real> Lifted<'a, R> {
+    /// The problem's parameters with `tangent(field)` as their derivative lanes.
+    pub fn new(
+        p: &'a Problem,
+        protocol: &'a Protocol,
+        l_se0: Option<f64>,
+        tangent: &dyn Fn(Field) -> Vec<f64>,
+    ) -> Self {
+        let m = &p.muscle;
+        let v = |x: f64, f: Field| R::lift(x, &tangent(f));
+        let f_ae_max = v(m.f_ae_max, Field::FAeMax);
+        let d_max = v(m.pde.d_max, Field::DPdeMax);
+        let r = v(m.pde.r, Field::RPde);
+        let fl = match &m.force_length {
+            ForceLengthLaw::Plateau => Fl::Plateau,
+            ForceLengthLaw::Linear(l) => {
+                Fl::Linear { slope: v(l.slope, Field::FlSlope), l_ref: v(l.l_ref, Field::FlLRef) }
+            }
+            ForceLengthLaw::Bell(b) => Fl::Bell {
+                l_opt: v(b.l_opt, Field::BellLOpt),
+                asc: (v(b.ascending.width, Field::BellAscWidth), v(b.ascending.exponent, Field::BellAscExponent)),
+                des: (v(b.descending.width, Field::BellDesWidth), v(b.descending.exponent, Field::BellDesExponent)),
+            },
+            law => Fl::Chain(law),
+        };
+        let serial = match &m.serial {
+            SerialLaw::Linear(l) => {
+                Se::Linear { slack: v(l.slack_length, Field::SerialSlack), k: v(l.stiffness, Field::SerialStiffness) }
+            }
+            SerialLaw::ToeLinear(l) => Se::Toe {
+                slack: v(l.slack_length, Field::SerialSlack),
+                du_nll: v(l.du_nll, Field::ToeDuNll),
+                du_l: v(l.du_l, Field::ToeDuL),
+                df0: v(l.df0, Field::ToeDf0),
+            },
+            law => Se::Chain(law),
+        };
+        let pee = m.parallel.as_ref().map(|law| match law {
+            ParallelLaw::Linear(l) => {
+                Pee::Linear { slack: v(l.slack_length, Field::PeeSlack), k: v(l.stiffness, Field::PeeStiffness) }
+            }
+            ParallelLaw::Power(l) => Pee::Power {
+                slack: v(l.slack_length, Field::PeeSlack),
+                k: v(l.stiffness, Field::PeeStiffness),
+                e: v(l.exponent, Field::PeeExponent),
+            },
+            law => Pee::Chain(law),
+        });
+        let act = match &p.drive {
+            Drive::Prescribed(_) => Act::Prescribed,
+            Drive::Excited { dynamics: ActivationDynamics::FirstOrder { tau_act, tau_deact, q_min }, .. } => {
+                Act::FirstOrder {
+                    tau_act: v(*tau_act, Field::TauAct),
+                    tau_deact: v(*tau_deact, Field::TauDeact),
+                    q_min: v(*q_min, Field::QMin),
+                }
+            }
+            Drive::Excited { dynamics: ActivationDynamics::Hatze(h), .. } => Act::Hatze(*h),
+        };
+        // Eq. (15) as `HillParams::v_max` computes it, with F_M,0 = F_AE,max.
+        let kappa = m.closure.hill_kappa();
+        let a = r / (r.rsub(1.0) * (1.0 - kappa)) * f_ae_max + f_ae_max * (kappa / (1.0 - kappa));
+        let b = f_ae_max / (d_max * r.rsub(1.0) * (1.0 - kappa));
+        let v_max = b / a * f_ae_max;
+        let c_h0 = match m.c_h0 {
+            Some(c) => v(c, Field::CH0),
+            None => match m.closure {
+                Closure::Gearing { kappa } if kappa > 0.0 => R::cst(p.c_h0),
+                _ => {
+                    let a_rel = r / r.rsub(1.0);
+                    a_rel * a_rel
+                }
+            },
+        };
+        let (length, velocity, force, mass, gravity, release) = match *protocol {
+            Protocol::Isometric { length } | Protocol::LengthSteps { length, .. } => (length, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Protocol::Isovelocity { length, velocity, .. } => (length, velocity, 0.0, 0.0, 0.0, 0.0),
+            Protocol::Isotonic { length, release, force } => (length, 0.0, force, 0.0, 0.0, release),
+            Protocol::Inertial { length, release, mass, gravity } => (length, 0.0, 0.0, mass, gravity, release),
+            Protocol::LengthTable { .. } => (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        };
+        Lifted {
+            f_ae_max,
+            d_max,
+            r,
+            fl,
+            serial,
+            pee,
+            act,
+            h0: c_h0 * v_max,
+            length: v(length, Field::Length),
+            velocity: v(velocity, Field::Velocity),
+            force: v(force, Field::Force),
+            mass: v(mass, Field::Mass),
+            gravity: v(gravity, Field::Gravity),
+            release: v(release, Field::Release),
+            initial_l_se: v(l_se0.unwrap_or(0.0), Field::InitialLSe),
+            protocol,
+            serial_law: &m.serial,
+        }
+    }
+
+    /// Eq. (4): `d_PDE(F) = D_PDE,max · ((1 - R_PDE) · F / F_AE,max + R_PDE)`.
+    #[inline(always)]
+    pub fn d_pde(&self, f: R) -> R {
+        self.d_max * (self.r.rsub(1.0) * f / self.f_ae_max + self.r)
+    }
+
+    /// `f_L(l_AE)`.
+    #[inline(always)]
+    pub fn f_l(&self, l: R) -> R {
+        match self.fl {
+            Fl::Plateau => R::cst(1.0),
+            Fl::Linear { slope, l_ref } => (slope * (l - l_ref) + 1.0).max(R::cst(0.0)),
+            Fl::Bell { l_opt, asc, des } => {
+                let (w, e) = if l.re() < l_opt.re() { asc } else { des };
+                let x = ((l / l_opt - 1.0) / w).abs();
+                (-x.powf(e)).exp()
+            }
+            Fl::Chain(law) => l.chain(law.value(l.re()), law.slope(l.re())),
+        }
+    }
+
+    /// `F_SE(l_SE)`.
+    #[inline(always)]
+    pub fn f_se(&self, l: R) -> R {
+        match self.serial {
+            Se::Linear { slack, k } => k * (l - slack).max(R::cst(0.0)),
+            Se::Toe { slack, du_nll, du_l, df0 } => {
+                let l_nll = (du_nll + 1.0) * slack;
+                if l.re() <= slack.re() {
+                    R::cst(0.0)
+                } else if l.re() < l_nll.re() {
+                    df0 * ((l - slack) / (l_nll - slack)).powf(du_nll / du_l)
+                } else {
+                    df0 + df0 / (du_l * slack) * (l - l_nll)
+                }
+            }
+            Se::Chain(law) => l.chain(law.force(l.re()), law.stiffness(l.re())),
+        }
+    }
+
+    /// `F_PEE(l_AE)`, 0 without a parallel elastic element.
+    #[inline(always)]
+    pub fn f_pee(&self, l: R) -> R {
+        match self.pee {
+            None => R::cst(0.0),
+            Some(Pee::Linear { slack, k }) => k * (l - slack).max(R::cst(0.0)),
+            Some(Pee::Power { slack, k, e }) => {
+                let u = l - slack;
+                if u.re() > 0.0 {
+                    k * u.powf(e)
+                } else {
+                    R::cst(0.0)
+                }
+            }
+            Some(Pee::Chain(law)) => l.chain(law.force(l.re()), law.stiffness(l.re())),
+        }
+    }
+
+    /// `q` from the activation state (Hatze's length dependence included).
+    #[inline(always)]
+    pub fn activation(&self, state: R, l_ae: R) -> R {
+        match self.act {
+            Act::Prescribed | Act::FirstOrder { .. } => state,
+            Act::Hatze(h) => {
+                let x = l_ae / h.l_opt;
+                if x.re() >= h.k || x.re() <= 0.0 {
+                    return R::cst(if l_ae.re() <= 0.0 { h.q0 } else { 1.0 });
+                }
+                // c · eta · (k - 1) / (k - x) · x, in the order of `Hatze::rho`.
+                let rho = R::cst(h.c * h.eta * (h.k - 1.0)) / x.rsub(h.k) * x;
+                let p = (rho * state.max(R::cst(0.0))).powf(R::cst(h.nu));
+                (p + h.q0) / (p + 1.0)
+            }
+        }
+    }
+
+    /// The activation state's rate.
+    #[inline(always)]
+    pub fn rate(&self, state: R, u: f64) -> R {
+        match self.act {
+            Act::Prescribed => R::cst(0.0),
+            Act::FirstOrder { tau_act, tau_deact, q_min } => {
+                (R::cst(u).max(q_min) - state) * (R::cst(u) / tau_act + R::cst(1.0 - u) / tau_deact)
+            }
+            Act::Hatze(h) => (R::cst(u) - state) * h.m,
+        }
+    }
+
+    /// The outer-end mechanics of a phase over `R`.
+    pub fn mechanics(&self, ph: &Phase) -> Mech<R> {
+        match ph.mech {
+            Mechanics::Kinematic { l0, v } => {
+                let (dl, dv) = match *self.protocol {
+                    Protocol::Isovelocity { start, stop, .. } => {
+                        let end = stop.unwrap_or(f64::INFINITY);
+                        let elapsed = (ph.t0 - start).clamp(0.0, end - start);
+                        let ramp = ph.t0 >= start && ph.t0 < end;
+                        (self.length + self.velocity * elapsed, if ramp { self.velocity } else { R::cst(0.0) })
+                    }
+                    _ => (self.length, R::cst(0.0)),
+                };
+                Mech::Kinematic { l0: dl.with_re(l0), v: dv.with_re(v) }
+            }
+            Mechanics::ForceClamp { force, l_se } => {
+                // l_SE = F_SE^-1(F): by the implicit function theorem dl = (dF - dF_SE|_l) / F_SE'(l).
+                let lc = R::cst(l_se);
+                let k = self.stiffness(l_se);
+                let dl = (self.force - self.f_se(lc)) / k;
+                Mech::ForceClamp { force: self.force.with_re(force), l_se: dl.with_re(l_se) }
+            }
+            Mechanics::Inertial { mass, gravity } => {
+                Mech::Inertial { mass: self.mass.with_re(mass), gravity: self.gravity.with_re(gravity) }
+            }
+        }
+    }
+
+    /// The SE slack length over `R`.
+    pub fn slack(&self) -> R {
+        match self.serial {
+            Se::Linear { slack, .. } | Se::Toe { slack, .. } => slack,
+            Se::Chain(law) => R::cst(law.slack_length()),
+        }
+    }
+
+    /// `F_SE'(l)` as a number (the lifted law's value lane is the problem's law).
+    pub fn stiffness(&self, l: f64) -> f64 {
+        self.serial_law.stiffness(l)
+    }
+}
+
+/// Mechanics of the outer end over `R`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Mech<R> {
+    Kinematic { l0: R, v: R },
+    ForceClamp { force: R, l_se: R },
+    Inertial { mass: R, gravity: R },
+}

@@ -1,0 +1,63 @@
+//! What a run with sensitivities returns: the samples on the scenario's output grid and,
+//! per direction, the derivative of every column at every sample.
+
+/// The columns of a run with sensitivities, in order (names as in the CSV and MCAP
+/// outputs, `crate::problem::quantity`): the snapshot quantities and the energy
+/// quadratures that are exact functions of the differentiated state.
+pub const COLUMNS: [&str; 20] = [
+    "q", "u", "l_m", "l_se", "l_ae", "v_m", "v_se", "v_ae", "a_m", "f_m", "f_se", "f_ae", "f_m0", "f_pde", "d_pde",
+    "f_pee", "p_m", "w_ae", "q_pde", "q_h0",
+];
+
+/// Samples and their derivatives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensitivities {
+    /// Direction names (the scenario paths), in the order asked.
+    pub directions: Vec<String>,
+    /// Sample times in s (the output grid).
+    pub t: Vec<f64>,
+    /// `values[i * COLUMNS.len() + c]`: column `c` at sample `i`.
+    pub values: Vec<f64>,
+    /// `derivatives[(k * t.len() + i) * COLUMNS.len() + c]`: d column `c` at sample `i` /
+    /// d direction `k`.
+    pub derivatives: Vec<f64>,
+    /// Accepted steps of the augmented integration.
+    pub steps: u64,
+}
+
+impl Sensitivities {
+    /// The index of a column by name.
+    pub fn column(name: &str) -> Option<usize> {
+        COLUMNS.iter().position(|c| *c == name)
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True without samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Column `c` at sample `i`.
+    pub fn value(&self, i: usize, c: usize) -> f64 {
+        self.values[i * COLUMNS.len() + c]
+    }
+
+    /// d column `c` at sample `i` / d direction `k`.
+    pub fn derivative(&self, k: usize, i: usize, c: usize) -> f64 {
+        self.derivatives[(k * self.t.len() + i) * COLUMNS.len() + c]
+    }
+
+    /// A whole column over the samples.
+    pub fn series(&self, c: usize) -> Vec<f64> {
+        (0..self.len()).map(|i| self.value(i, c)).collect()
+    }
+
+    /// A column's derivative over the samples.
+    pub fn derivative_series(&self, k: usize, c: usize) -> Vec<f64> {
+        (0..self.len()).map(|i| self.derivative(k, i, c)).collect()
+    }
+}

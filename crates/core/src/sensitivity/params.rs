@@ -1,0 +1,175 @@
+//! Which scenario paths are differentiable parameters: a dotted path (the ones
+//! `sedof fit --param` takes) names one [`Field`] of the checked model, given the law the
+//! scenario chose at that place. Each sensitivity direction is a combination of fields
+//! ([`Direction`]), so a derived quantity such as a lift-off release time that moves with
+//! the muscle can be carried along with the parameter that moves it.
+
+use super::error::SensitivityError;
+use crate::laws::{ForceLengthLaw, ParallelLaw, SerialLaw};
+use crate::model::activation::{ActivationDynamics, Drive};
+use crate::model::Closure;
+use crate::scenario::{Protocol, Scenario};
+
+/// A differentiable scalar of the checked model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Field {
+    FAeMax,
+    DPdeMax,
+    RPde,
+    CH0,
+    SerialStiffness,
+    SerialSlack,
+    ToeDuNll,
+    ToeDuL,
+    ToeDf0,
+    FlSlope,
+    FlLRef,
+    BellLOpt,
+    BellAscWidth,
+    BellAscExponent,
+    BellDesWidth,
+    BellDesExponent,
+    PeeStiffness,
+    PeeSlack,
+    PeeExponent,
+    TauAct,
+    TauDeact,
+    QMin,
+    Length,
+    Velocity,
+    Force,
+    Mass,
+    Gravity,
+    Release,
+    InitialLSe,
+}
+
+/// Number of [`Field`]s.
+pub const FIELDS: usize = 29;
+
+/// One sensitivity direction: the weights of the fields it moves (usually one field with
+/// weight 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Direction {
+    /// What the direction is called in outputs (the scenario path).
+    pub name: String,
+    /// `(field, d field / d direction)`.
+    pub weights: Vec<(Field, f64)>,
+    /// The size of the direction's unit for error control (the parameter's magnitude, so
+    /// that the integrator controls `p · ds/dp`, which has the state's units); any
+    /// positive number gives the same derivatives up to the tolerances.
+    pub scale: f64,
+}
+
+fn unsupported(path: &str, reason: impl Into<String>) -> SensitivityError {
+    SensitivityError::Unsupported { path: path.to_string(), reason: reason.into() }
+}
+
+const CUSTOM: &str = "the law is a user-supplied trait object (Custom): it is differentiated \
+     with respect to the state through its analytic slope, but it has no parameters to \
+     differentiate";
+const TABLE: &str =
+    "table points are not differentiable parameters (the law is differentiated with respect to the state only)";
+
+/// The field a scenario path names in this scenario, or why it has none.
+pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityError> {
+    let m = scenario.muscle();
+    let p = scenario.protocol();
+    let (head, rest) = path.split_once('.').unwrap_or((path, ""));
+    let field = match (head, rest) {
+        ("muscle", "f_ae_max") => Field::FAeMax,
+        ("muscle", "d_pde_max") => Field::DPdeMax,
+        ("muscle", "r_pde") => Field::RPde,
+        ("muscle", "c_h0") if m.c_h0.is_some() => Field::CH0,
+        ("muscle", r) if r.starts_with("serial.") => match (&m.serial, &r["serial.".len()..]) {
+            (SerialLaw::Linear(_), "stiffness") => Field::SerialStiffness,
+            (SerialLaw::Linear(_) | SerialLaw::ToeLinear(_), "slack_length") => Field::SerialSlack,
+            (SerialLaw::ToeLinear(_), "du_nll") => Field::ToeDuNll,
+            (SerialLaw::ToeLinear(_), "du_l") => Field::ToeDuL,
+            (SerialLaw::ToeLinear(_), "df0") => Field::ToeDf0,
+            (SerialLaw::Custom(_), _) => return Err(unsupported(path, CUSTOM)),
+            (SerialLaw::Table(_), _) => return Err(unsupported(path, TABLE)),
+            _ => return Err(unsupported(path, "not a numeric parameter of this serial law")),
+        },
+        ("muscle", r) if r.starts_with("force_length.") => match (&m.force_length, &r["force_length.".len()..]) {
+            (ForceLengthLaw::Linear(_), "slope") => Field::FlSlope,
+            (ForceLengthLaw::Linear(_), "l_ref") => Field::FlLRef,
+            (ForceLengthLaw::Bell(_), "l_opt") => Field::BellLOpt,
+            (ForceLengthLaw::Bell(_), "ascending.width") => Field::BellAscWidth,
+            (ForceLengthLaw::Bell(_), "ascending.exponent") => Field::BellAscExponent,
+            (ForceLengthLaw::Bell(_), "descending.width") => Field::BellDesWidth,
+            (ForceLengthLaw::Bell(_), "descending.exponent") => Field::BellDesExponent,
+            (ForceLengthLaw::Custom(_), _) => return Err(unsupported(path, CUSTOM)),
+            (ForceLengthLaw::Table(_), _) => return Err(unsupported(path, TABLE)),
+            _ => return Err(unsupported(path, "not a numeric parameter of this force-length law")),
+        },
+        ("muscle", r) if r.starts_with("parallel.") => match (&m.parallel, &r["parallel.".len()..]) {
+            (Some(ParallelLaw::Linear(_) | ParallelLaw::Power(_)), "stiffness") => Field::PeeStiffness,
+            (Some(ParallelLaw::Linear(_) | ParallelLaw::Power(_)), "slack_length") => Field::PeeSlack,
+            (Some(ParallelLaw::Power(_)), "exponent") => Field::PeeExponent,
+            (Some(ParallelLaw::Custom(_)), _) => return Err(unsupported(path, CUSTOM)),
+            (Some(ParallelLaw::Table(_)), _) => return Err(unsupported(path, TABLE)),
+            _ => {
+                return Err(unsupported(
+                    path,
+                    "not a differentiable parameter of this parallel elastic law (supported: stiffness and slack_length of the linear and power laws, exponent of the power law)",
+                ))
+            }
+        },
+        ("muscle", "closure.kappa") if matches!(m.closure, Closure::Gearing { .. }) => {
+            return Err(unsupported(path, "the gearing closure (Eqs. 6-11) is not differentiated; use --gradient fd"))
+        }
+        ("activation_dynamics", r) => match (scenario.drive(), r) {
+            (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "tau_act") => Field::TauAct,
+            (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "tau_deact") => Field::TauDeact,
+            (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "q_min") => Field::QMin,
+            _ => {
+                return Err(unsupported(
+                    path,
+                    "supported activation parameters: tau_act, tau_deact and q_min of first_order dynamics",
+                ))
+            }
+        },
+        ("protocol", r) => match (p, r) {
+            (_, "length") if !matches!(p, Protocol::LengthTable { .. }) => Field::Length,
+            (Protocol::Isovelocity { .. }, "velocity") => Field::Velocity,
+            (Protocol::Isotonic { .. }, "force") => Field::Force,
+            (Protocol::Inertial { .. }, "mass") => Field::Mass,
+            (Protocol::Inertial { .. }, "gravity") => Field::Gravity,
+            (Protocol::Inertial { .. } | Protocol::Isotonic { .. }, "release") => Field::Release,
+            _ => {
+                return Err(unsupported(
+                    path,
+                    "supported protocol parameters: length (not for length_table), velocity (isovelocity), force (isotonic), mass and gravity (inertial), release (isotonic, inertial); other protocol times and steps are not differentiated",
+                ))
+            }
+        },
+        ("initial", "l_se") if scenario.initial().l_se.is_some() => Field::InitialLSe,
+        _ => {
+            return Err(unsupported(
+                path,
+                "not a differentiable parameter (supported: muscle.f_ae_max, d_pde_max, r_pde, c_h0, the parameters of the built-in serial, force-length and parallel laws, first-order activation dynamics, protocol.length/velocity/force/mass/gravity/release, initial.l_se)",
+            ))
+        }
+    };
+    Ok(field)
+}
+
+/// The directions of plain parameter paths (weight 1 each).
+pub fn directions(paths: &[&str], scenario: &Scenario) -> Result<Vec<Direction>, SensitivityError> {
+    paths
+        .iter()
+        .map(|p| {
+            let field = field_of(p, scenario)?;
+            let value = value_at(scenario.resolved(), p).unwrap_or(1.0).abs();
+            let scale = if value > 0.0 && value.is_finite() { value } else { 1.0 };
+            Ok(Direction { name: p.to_string(), weights: vec![(field, 1.0)], scale })
+        })
+        .collect()
+}
+
+/// The number at a dotted path of a JSON document.
+fn value_at(v: &serde_json::Value, path: &str) -> Option<f64> {
+    path.split('.').try_fold(v, |node, part| node.get(part)).and_then(serde_json::Value::as_f64)
+}

@@ -1,0 +1,492 @@
+//! A run with forward sensitivities: the state `y` and `s_k = dy/dp_k` for every
+//! direction `k`, integrated together (`s' = f_y s + f_p`, evaluated in one pass of the
+//! right-hand side over `Dual<K>`) by Dormand-Prince 5(4) with error control over both,
+//! and sampled on the output grid from the dense output, as `integrate::run` samples.
+//!
+//! * Initial state: the isometric equilibrium `F_SE(l_SE) = F_AE(q, l_M - l_SE)` (plus
+//!   `F_PEE`) is found by bisection in `f64`; its derivative follows from the implicit
+//!   function theorem, `dl_SE/dp = -(∂g/∂p) / (∂g/∂l_SE)`, both partials by dual
+//!   evaluation (one Newton step in dual arithmetic from the converged root).
+//! * Stop times: the jump map `G` of `Problem::transition` is evaluated over `Dual<K>`.
+//!   A stop time `τ(p)` that moves with a direction (the release, `protocol.release`, and
+//!   through it a lift-off time) gets the standard jump condition
+//!   `s+ = G_y (s- + f- dτ/dp) + G_p - f+ dτ/dp`.
+//! * Grid samples at a stop time take the state after the jump (as `integrate::run`).
+
+use super::dopri::{self, Dense, Failure, Settings};
+use super::dual::Dual;
+use super::error::SensitivityError;
+use super::lifted::Lifted;
+use super::output::{Sensitivities, COLUMNS};
+use super::params::{directions, Direction, Field};
+use super::real::Real;
+use super::rhs::{derivative, snapshot, Snap};
+use crate::integrate::Control;
+use crate::laws::SerialElastic;
+use crate::model::activation::{ActivationDynamics, Drive};
+use crate::model::Closure;
+use crate::problem::{Phase, Problem, MAX_STATES};
+use crate::scenario::{grid_count, Method, Protocol, Scenario};
+use std::sync::atomic::Ordering;
+
+/// Runs `scenario` with the derivatives of every column of [`COLUMNS`] with respect to
+/// each scenario path in `paths` (the paths `sedof fit --param` takes).
+pub fn run(scenario: &Scenario, paths: &[&str], control: &Control) -> Result<Sensitivities, SensitivityError> {
+    let dirs = directions(paths, scenario)?;
+    run_directions(scenario, &dirs, control)
+}
+
+/// Runs `scenario` with the derivatives along general [`Direction`]s (combinations of
+/// fields, e.g. a parameter together with the release time it moves).
+pub fn run_directions(
+    scenario: &Scenario,
+    dirs: &[Direction],
+    control: &Control,
+) -> Result<Sensitivities, SensitivityError> {
+    check_supported(scenario, dirs)?;
+    let problem = Problem::new(scenario)?;
+    let mut out: Option<Sensitivities> = None;
+    for chunk in dirs.chunks(8) {
+        let part = match chunk.len() {
+            1 => run_k::<1>(&problem, scenario, chunk, control),
+            2 => run_k::<2>(&problem, scenario, chunk, control),
+            3 => run_k::<3>(&problem, scenario, chunk, control),
+            4 => run_k::<4>(&problem, scenario, chunk, control),
+            5 => run_k::<5>(&problem, scenario, chunk, control),
+            6 => run_k::<6>(&problem, scenario, chunk, control),
+            _ => run_k::<8>(&problem, scenario, chunk, control),
+        }?;
+        out = Some(match out {
+            None => part,
+            Some(mut all) => {
+                all.directions.extend(part.directions);
+                all.derivatives.extend(part.derivatives);
+                all.steps += part.steps;
+                all
+            }
+        });
+    }
+    out.ok_or_else(|| SensitivityError::Unsupported {
+        path: String::new(),
+        reason: "no directions given: name at least one scenario path".into(),
+    })
+}
+
+fn scenario_error(field: &str, value: &str, rule: &str) -> SensitivityError {
+    SensitivityError::Scenario { field: field.into(), value: value.into(), rule: rule.into() }
+}
+
+/// What the differentiated model covers; everything else is refused up front.
+fn check_supported(sc: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityError> {
+    let method = sc.solver().method;
+    if !matches!(method, Method::Auto | Method::Dopri5) {
+        return Err(scenario_error(
+            "solver.method",
+            &format!("{:?}", method.name()),
+            "runs with sensitivities integrate state and sensitivities with dopri5: use \"auto\" or \"dopri5\" (the implicit methods and tsit45 have no sensitivity support)",
+        ));
+    }
+    let m = sc.muscle();
+    if let Closure::Gearing { kappa } = m.closure {
+        return Err(scenario_error(
+            "muscle.closure.kappa",
+            &kappa.to_string(),
+            "sensitivities cover the equilibrium closure (Eq. C.1) only, not the gearing closure (Eqs. 6-11)",
+        ));
+    }
+    if m.serial_damping.is_some() {
+        return Err(scenario_error(
+            "muscle.serial_damping",
+            "(set)",
+            "sensitivities cover muscles without serial damping",
+        ));
+    }
+    if m.eccentric.is_some() {
+        return Err(scenario_error(
+            "muscle.eccentric",
+            "(set)",
+            "sensitivities cover Eq. (4) on both sides, without the eccentric branch",
+        ));
+    }
+    let moves_release = dirs.iter().any(|d| d.weights.iter().any(|(f, w)| *f == Field::Release && *w != 0.0));
+    if moves_release {
+        let (Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. }) = *sc.protocol() else {
+            unreachable!("the release field exists for inertial and isotonic protocols only")
+        };
+        if release <= 0.0 {
+            return Err(SensitivityError::Unsupported {
+                path: "protocol.release".into(),
+                reason: format!("release = {release}: a release at or before t = 0 has no two-sided derivative"),
+            });
+        }
+        if sc.drive().signal().breakpoints().contains(&release) {
+            return Err(SensitivityError::Unsupported {
+                path: "protocol.release".into(),
+                reason: format!("release = {release} coincides with an activation or excitation breakpoint: moving it would split one stop time into two"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// One sample's columns over `Dual<K>`.
+type Row<const K: usize> = [Dual<K>; COLUMNS.len()];
+
+fn row<const K: usize>(s: &Snap<Dual<K>>, ph: &Phase, y: &[Dual<K>]) -> Row<K> {
+    let l = &ph.layout;
+    [
+        s.q,
+        s.u,
+        s.l_m,
+        s.l_se,
+        s.l_ae,
+        s.v_m,
+        s.v_se,
+        s.v_ae,
+        s.a_m,
+        s.f_m,
+        s.f_se,
+        s.f_ae,
+        s.f_m0,
+        s.f_pde,
+        s.d_pde,
+        s.f_pee,
+        s.f_m * s.v_m,
+        y[l.w_ae],
+        y[l.q_pde],
+        y[l.q_h0],
+    ]
+}
+
+struct Runner<'a, const K: usize> {
+    p: &'a Problem,
+    lp: Lifted<'a, Dual<K>>,
+    control: &'a Control,
+    rows: Vec<(f64, Row<K>)>,
+    n_grid: u64,
+    rate: f64,
+    grid_tol: f64,
+    k: u64,
+    steps: u64,
+    attempts: u64,
+}
+
+fn run_k<const K: usize>(
+    p: &Problem,
+    sc: &Scenario,
+    dirs: &[Direction],
+    control: &Control,
+) -> Result<Sensitivities, SensitivityError> {
+    let lanes = |f: Field| -> Vec<f64> {
+        let mut v = vec![0.0; K];
+        for (k, d) in dirs.iter().enumerate() {
+            v[k] = d.weights.iter().filter(|(g, _)| *g == f).map(|(_, w)| w * d.scale).sum();
+        }
+        v
+    };
+    let protocol = sc.protocol();
+    let lp = Lifted::<Dual<K>>::new(p, protocol, sc.initial().l_se, &lanes);
+    let rate = p.output_rate();
+    let mut r = Runner {
+        p,
+        lp,
+        control,
+        rows: Vec::with_capacity(p.sample_count() as usize),
+        n_grid: grid_count(p.duration(), rate),
+        rate,
+        grid_tol: 1e-6 / rate,
+        k: 0,
+        steps: 0,
+        attempts: 0,
+    };
+    let (ph0, y0) = p.initial();
+    let y0 = initial_state(&r.lp, p, sc, &ph0, y0, &lanes);
+    let mut ph = p.phase_at(0.0);
+    let mut y = r.jump(&ph0, &ph, 0.0, &y0, [0.0; K]);
+    let mut t = 0.0;
+    let stops = p.stops().to_vec();
+    let release = match *protocol {
+        Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. } => Some(release),
+        _ => None,
+    };
+    for (i, &stop) in stops.iter().enumerate() {
+        let final_phase = i + 1 == stops.len();
+        r.emit_at_start(&ph, t, &y);
+        let end_events = final_phase && p.has_event_at(stop);
+        y = r.integrate(&ph, t, stop, &y, final_phase && !end_events)?;
+        if final_phase {
+            if end_events {
+                let new = p.phase_at(stop);
+                y = r.jump(&ph, &new, stop, &y, r.dtau(release, stop));
+                ph = new;
+                r.emit_at_start(&ph, stop, &y);
+            }
+            r.emit_remaining(&ph, stop, &y);
+            break;
+        }
+        let new = p.phase_at(stop);
+        y = r.jump(&ph, &new, stop, &y, r.dtau(release, stop));
+        ph = new;
+        t = stop;
+    }
+    let nc = COLUMNS.len();
+    let n = r.rows.len();
+    let mut values = Vec::with_capacity(n * nc);
+    let mut derivatives = vec![0.0; dirs.len() * n * nc];
+    for (i, (_, row)) in r.rows.iter().enumerate() {
+        values.extend(row.iter().map(|d| d.re));
+        for (k, d) in dirs.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                derivatives[(k * n + i) * nc + c] = v.eps[k] / d.scale;
+            }
+        }
+    }
+    Ok(Sensitivities {
+        directions: dirs.iter().map(|d| d.name.clone()).collect(),
+        t: r.rows.iter().map(|(t, _)| *t).collect(),
+        values,
+        derivatives,
+        steps: r.steps,
+    })
+}
+
+/// The initial state over `Dual<K>`: its value is the problem's, bit for bit.
+fn initial_state<const K: usize>(
+    lp: &Lifted<'_, Dual<K>>,
+    p: &Problem,
+    sc: &Scenario,
+    ph0: &Phase,
+    y0: &[f64],
+    lanes: &dyn Fn(Field) -> Vec<f64>,
+) -> Vec<Dual<K>> {
+    let lay = &ph0.layout;
+    let mut y: Vec<Dual<K>> = y0.iter().map(|v| Dual::cst(*v)).collect();
+    let u0 = ph0.input.0;
+    let act = match (&p.drive, lay.act) {
+        (Drive::Excited { dynamics, initial, .. }, Some(i)) => {
+            let a = match (initial, dynamics) {
+                (None, ActivationDynamics::FirstOrder { .. }) => match lp.act {
+                    super::lifted::Act::FirstOrder { q_min, .. } => Dual::cst(u0).max(q_min),
+                    _ => Dual::cst(u0),
+                },
+                _ => Dual::cst(y0[i]),
+            };
+            y[i] = a.with_re(y0[i]);
+            Some(y[i])
+        }
+        _ => None,
+    };
+    let i = lay.l_se.expect("every protocol starts kinematic");
+    let l_se0 = y0[i];
+    let crate::problem::Mechanics::Kinematic { l0: l_m0, .. } = ph0.mech else {
+        unreachable!("every protocol starts with a held length")
+    };
+    let l_m = Dual::<K>::cst(0.0).with_re(l_m0) + Dual::new(0.0, lane_array::<K>(&lanes(Field::Length)));
+    y[i] = if sc.initial().l_se.is_some() {
+        lp.initial_l_se.with_re(l_se0)
+    } else if l_se0 == p.muscle.serial.slack_length() {
+        lp.slack().with_re(l_se0)
+    } else {
+        // g(l_SE, p) = F_SE(l_SE) - F_AE(q, l_M - l_SE) - F_PEE(l_M - l_SE) = 0.
+        let g = |lx: &Lifted<'_, Dual<K>>, l_se: Dual<K>, l_m: Dual<K>, act: Option<Dual<K>>| {
+            let l_ae = l_m - l_se;
+            let q = act.map_or(Dual::cst(u0), |a| lx.activation(a, l_ae));
+            lx.f_se(l_se) - (q * lx.f_ae_max * lx.f_l(l_ae) + lx.f_pee(l_ae))
+        };
+        let gp = g(lp, Dual::cst(l_se0), l_m, act);
+        let zero = |_: Field| vec![0.0; K];
+        let lz = Lifted::<Dual<K>>::new(p, sc.protocol(), sc.initial().l_se, &zero);
+        let gl = g(&lz, Dual::new(l_se0, [1.0; K]), Dual::cst(l_m0), act.map(|a| Dual::cst(a.re))).eps[0];
+        let mut eps = [0.0; K];
+        for (k, e) in eps.iter_mut().enumerate() {
+            *e = -gp.eps[k] / gl;
+        }
+        Dual::new(l_se0, eps)
+    };
+    y
+}
+
+fn lane_array<const K: usize>(v: &[f64]) -> [f64; K] {
+    let mut a = [0.0; K];
+    a.copy_from_slice(&v[..K]);
+    a
+}
+
+impl<const K: usize> Runner<'_, K> {
+    fn grid_time(&self, k: u64) -> f64 {
+        k as f64 / self.rate
+    }
+
+    /// `dτ/dp` of a stop time: the release's lanes at the release, else 0.
+    fn dtau(&self, release: Option<f64>, stop: f64) -> [f64; K] {
+        if release == Some(stop) {
+            self.lp.release.eps
+        } else {
+            [0.0; K]
+        }
+    }
+
+    fn rhs(&self, ph: &Phase, t: f64, y: &[Dual<K>], dy: &mut [Dual<K>]) {
+        let mech = self.lp.mechanics(ph);
+        let s = snapshot(&self.lp, ph, &mech, t, y);
+        derivative(&self.lp, &ph.layout, &s, dy);
+    }
+
+    /// The state after the stop time `t` with the jump condition for a moving `t`.
+    fn jump(&self, old: &Phase, new: &Phase, t: f64, y: &[Dual<K>], dtau: [f64; K]) -> Vec<Dual<K>> {
+        let moving = dtau.iter().any(|d| *d != 0.0);
+        let mut shifted = y.to_vec();
+        if moving {
+            let mut f = [Dual::<K>::cst(0.0); MAX_STATES];
+            self.rhs(old, t, y, &mut f[..y.len()]);
+            for (v, fi) in shifted.iter_mut().zip(&f) {
+                for (e, d) in v.eps.iter_mut().zip(dtau) {
+                    *e += fi.re * d;
+                }
+            }
+        }
+        let mut out = vec![Dual::<K>::cst(0.0); new.layout.n];
+        let (lo, ln) = (&old.layout, &new.layout);
+        let s = snapshot(&self.lp, old, &self.lp.mechanics(old), t, &shifted);
+        if let (Some(a), Some(b)) = (lo.act, ln.act) {
+            out[b] = shifted[a];
+        }
+        out[ln.w_m] = shifted[lo.w_m];
+        out[ln.w_ae] = shifted[lo.w_ae];
+        out[ln.q_pde] = shifted[lo.q_pde];
+        out[ln.q_h0] = shifted[lo.q_h0];
+        match self.lp.mechanics(new) {
+            super::lifted::Mech::Kinematic { l0, .. } => out[ln.l_se.expect("kinematic")] = s.l_se + (l0 - s.l_m),
+            super::lifted::Mech::ForceClamp { .. } => out[ln.l_ae.expect("clamp")] = s.l_ae,
+            super::lifted::Mech::Inertial { .. } => {
+                out[ln.l_m.expect("inertial")] = s.l_m;
+                out[ln.v_m.expect("inertial")] = s.v_m;
+                out[ln.l_se.expect("inertial")] = s.l_se;
+            }
+        }
+        if moving {
+            let mut f = [Dual::<K>::cst(0.0); MAX_STATES];
+            self.rhs(new, t, &out, &mut f[..out.len()]);
+            for (v, fi) in out.iter_mut().zip(&f) {
+                for (e, d) in v.eps.iter_mut().zip(dtau) {
+                    *e -= fi.re * d;
+                }
+            }
+        }
+        out
+    }
+
+    fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
+        let s = snapshot(&self.lp, ph, &self.lp.mechanics(ph), t, y);
+        self.rows.push((tk, row(&s, ph, y)));
+        self.k += 1;
+    }
+
+    fn emit_at_start(&mut self, ph: &Phase, t: f64, y: &[Dual<K>]) {
+        while self.k < self.n_grid && self.grid_time(self.k) <= t + self.grid_tol {
+            let tk = self.grid_time(self.k);
+            self.sample(ph, tk.max(ph.t0), tk, y);
+        }
+    }
+
+    fn emit_remaining(&mut self, ph: &Phase, t_end: f64, y: &[Dual<K>]) {
+        while self.k < self.n_grid {
+            let tk = self.grid_time(self.k);
+            self.sample(ph, t_end, tk, y);
+        }
+    }
+
+    /// Integrates one phase from `t0` to `t1`, sampling the grid on the way.
+    fn integrate(
+        &mut self,
+        ph: &Phase,
+        t0: f64,
+        t1: f64,
+        y: &[Dual<K>],
+        fin: bool,
+    ) -> Result<Vec<Dual<K>>, SensitivityError> {
+        let n = y.len();
+        let mut z = vec![0.0; n * (1 + K)];
+        pack(y, &mut z);
+        let solver = self.p.solver();
+        let opts =
+            Settings { rtol: solver.rtol, atol: solver.atol, budget: solver.max_steps.saturating_sub(self.attempts) };
+        let mech = self.lp.mechanics(ph);
+        let lp = self.lp;
+        let mut f = |t: f64, z: &[f64], dz: &mut [f64]| {
+            let mut yd = [Dual::<K>::cst(0.0); MAX_STATES];
+            unpack(z, &mut yd[..n]);
+            let s = snapshot(&lp, ph, &mech, t, &yd[..n]);
+            let mut dd = [Dual::<K>::cst(0.0); MAX_STATES];
+            derivative(&lp, &ph.layout, &s, &mut dd[..n]);
+            pack(&dd[..n], dz);
+        };
+        let mut buf = vec![0.0; z.len()];
+        let mut yd = vec![Dual::<K>::cst(0.0); n];
+        let mut failure: Option<SensitivityError> = None;
+        let mut on_step = |d: &Dense| -> bool {
+            let t = d.t_prev + d.h;
+            d.at(t, &mut buf);
+            unpack(&buf, &mut yd);
+            let plain: Vec<f64> = yd.iter().map(|v| v.re).collect();
+            if let Some(why) = self.p.impossible(&self.p.snapshot(ph, t, &plain)) {
+                failure = Some(SensitivityError::Failed { t, message: format!("{why:?}") });
+                return false;
+            }
+            if self.control.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+                failure = Some(SensitivityError::Failed { t, message: "interrupted".into() });
+                return false;
+            }
+            self.steps += 1;
+            let end = if fin && t >= t1 { t + self.grid_tol } else { t - self.grid_tol };
+            while self.k < self.n_grid && self.grid_time(self.k) <= end {
+                let tk = self.grid_time(self.k);
+                let ti = tk.clamp(d.t_prev, t);
+                d.at(ti, &mut buf);
+                unpack(&buf, &mut yd);
+                let yk = yd.clone();
+                self.sample(ph, ti, tk, &yk);
+            }
+            true
+        };
+        let result = dopri::integrate(&mut f, t0, t1, &z, &opts, &mut on_step);
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        let (z1, attempts) = result.map_err(|e| match e {
+            Failure::StepSize(t) => SensitivityError::Failed { t, message: "step size too small".into() },
+            Failure::Budget(t) => SensitivityError::Failed {
+                t,
+                message: format!("solver.max_steps = {}: step budget exhausted", solver.max_steps),
+            },
+            Failure::Stopped(t) => SensitivityError::Failed { t, message: "stopped".into() },
+        })?;
+        self.attempts += attempts;
+        let mut out = vec![Dual::<K>::cst(0.0); n];
+        unpack(&z1, &mut out);
+        Ok(out)
+    }
+}
+
+/// `[values; lane 0; lane 1; …]`.
+#[inline(always)]
+fn pack<const K: usize>(y: &[Dual<K>], z: &mut [f64]) {
+    let n = y.len();
+    for (i, v) in y.iter().enumerate() {
+        z[i] = v.re;
+        for k in 0..K {
+            z[n * (1 + k) + i] = v.eps[k];
+        }
+    }
+}
+
+#[inline(always)]
+fn unpack<const K: usize>(z: &[f64], y: &mut [Dual<K>]) {
+    let n = y.len();
+    for (i, v) in y.iter_mut().enumerate() {
+        v.re = z[i];
+        for k in 0..K {
+            v.eps[k] = z[n * (1 + k) + i];
+        }
+    }
+}
