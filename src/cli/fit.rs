@@ -1,5 +1,5 @@
 //! `sedof fit`: estimate scenario parameters from measured records by bounded nonlinear
-//! least squares over full simulations (Levenberg-Marquardt, finite-difference Jacobian).
+//! least squares over full simulations (Levenberg-Marquardt; Jacobian by forward sensitivities or finite differences).
 
 use super::load;
 use crate::error::{code, CliError, CliResult};
@@ -16,6 +16,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sedof_experiments::fit::{self, Case, FitError, FitOptions, FitResult, Param, Progress};
 use sedof_experiments::fit_input::{Prepared, Request};
+use sedof_experiments::gradient::Gradient;
 use sedof_experiments::noise::Weights;
 use sedof_experiments::{align, profile, profile_report, report, sim};
 use sedof_output::atomic::AtomicFile;
@@ -81,6 +82,19 @@ pub struct FitArgs {
     /// Grid values per profile (value ± 4 standard errors, within the bounds).
     #[arg(long, value_name = "N", default_value_t = 9, requires = "profile")]
     pub profile_points: usize,
+    /// How the Jacobian is computed: `sensitivity` (forward sensitivities, exact to the
+    /// solver tolerance; an error where a record does not support them) or `fd` (central
+    /// finite differences). Default: sensitivities where every record supports them,
+    /// else finite differences (fit.json's `gradient` says which and why).
+    #[arg(long, value_name = "sensitivity|fd", value_parser = parse_gradient)]
+    pub gradient: Option<Gradient>,
+}
+
+fn parse_gradient(s: &str) -> Result<Gradient, String> {
+    match Gradient::from_name(s) {
+        Some(g @ (Gradient::Sensitivity | Gradient::FiniteDifferences)) => Ok(g),
+        _ => Err(format!("{s:?}: must be sensitivity or fd")),
+    }
 }
 
 /// Checks every input (records, scenarios, parameters, bounds) before any fitting
@@ -158,6 +172,7 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         progress: Some(&tick),
         cancel: Some(cancel),
         weights: args.weights,
+        gradient: args.gradient.unwrap_or_default(),
         ..FitOptions::default()
     };
     if let Some(t) = args.threads {
@@ -227,8 +242,9 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
 fn print_text(r: &FitResult, records: usize) {
     let what = r.kind.map_or_else(|| "mixed-kind".to_string(), |k| k.to_string());
     say!(
-        "fit of {records} {what} record(s), {} weights, gradients by finite differences: {} after {} iteration(s)",
+        "fit of {records} {what} record(s), {} weights, gradients by {}: {} after {} iteration(s)",
         r.weights.name(),
+        if r.gradient.contains("sensitivity") { "forward sensitivities" } else { "finite differences" },
         r.stop,
         r.iterations
     );

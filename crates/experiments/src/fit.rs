@@ -10,10 +10,12 @@
 //! measured point weighs alike in its unit). With noise weights, records of different
 //! kinds (N and m/s) can be fitted jointly.
 //!
-//! Gradients are forward finite differences: the integrators' forward sensitivities are
-//! not wired to scenario parameters. The simulations of one batch (the `p` Jacobian
-//! columns times the records) run on a pool of threads; each result lands in its own slot,
-//! so the outcome does not depend on the thread count.
+//! The Jacobian comes from forward sensitivities where every record supports them
+//! ([`crate::gradient`]: one augmented run per record, exact to the solver tolerance),
+//! else from central finite differences over full simulations (`2p` runs per record);
+//! [`FitOptions::gradient`] chooses. The simulations of one batch run on a pool of
+//! threads; each result lands in its own slot, so the outcome does not depend on the
+//! thread count.
 //!
 //! The covariance is `s² (JᵀJ)⁻¹` with `s² = Σr² / (m - p)` (weighted residuals) at the
 //! optimum, the standard errors the square roots of its diagonal, and the correlation
@@ -22,6 +24,7 @@
 
 use crate::align::{compare, rms_max};
 use crate::data::{Dataset, Kind};
+use crate::gradient::{case_jacobian, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT};
 use crate::noise::{noise_level, Weights};
 use crate::sim::{simulate, with_lift_off};
 use sedof_core::integrate::Control;
@@ -129,6 +132,8 @@ pub struct FitResult {
     pub stop: String,
     /// True when the stop criterion indicates a (local) minimum.
     pub converged: bool,
+    /// How the Jacobian was computed (contains `sensitivity` or `finite differences`).
+    pub gradient: String,
 }
 
 /// Why a fit could not run.
@@ -170,6 +175,8 @@ pub struct FitOptions<'a> {
     pub cancel: Option<Arc<AtomicBool>>,
     /// How the records' residuals are weighted.
     pub weights: Weights,
+    /// How the Jacobian is computed.
+    pub gradient: Gradient,
 }
 
 impl Default for FitOptions<'_> {
@@ -183,6 +190,7 @@ impl Default for FitOptions<'_> {
             progress: None,
             cancel: None,
             weights: Weights::Noise,
+            gradient: Gradient::Auto,
         }
     }
 }
@@ -232,6 +240,8 @@ struct Model<'a> {
     points: usize,
     progress: Option<&'a (dyn Fn(Progress) + Sync)>,
     control: Control,
+    /// Jacobian by forward sensitivities (else by finite differences).
+    sensitivity: bool,
 }
 
 impl Model<'_> {
@@ -282,6 +292,52 @@ impl Model<'_> {
             })
             .collect()
     }
+
+    /// The Jacobian by forward sensitivities: one augmented run per record, on the pool.
+    fn sensitivity_jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
+        let n = self.cases.len();
+        let paths: Vec<&str> = self.params.iter().map(|q| q.path.as_str()).collect();
+        let slots: Vec<Mutex<Option<Result<Vec<Vec<f64>>, String>>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let next = AtomicUsize::new(0);
+        std::thread::scope(|s| {
+            for _ in 0..self.threads.clamp(1, n.max(1)) {
+                s.spawn(|| loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= n {
+                        break;
+                    }
+                    let c = &self.cases[k];
+                    let r = if self.cancelled() {
+                        Err("interrupted".to_string())
+                    } else {
+                        with_params(&c.scenario, self.params, p)
+                            .and_then(|v| case_jacobian(&v, c.lift_off, &c.data, &paths, &self.control))
+                    };
+                    *slots[k].lock().expect("no panics while holding") = Some(r);
+                    if let Some(p) = self.progress {
+                        p(Progress::Simulation);
+                    }
+                });
+            }
+        });
+        let np = p.len();
+        let mut row = 0;
+        for (slot, scale) in slots.into_iter().zip(&self.scales) {
+            let Ok(rows) = slot.into_inner().expect("not poisoned").expect("filled") else {
+                return false;
+            };
+            for r in rows {
+                if row >= self.points || r.iter().any(|x| !x.is_finite()) {
+                    return false;
+                }
+                for (k, v) in r.iter().enumerate() {
+                    j[row * np + k] = v / scale;
+                }
+                row += 1;
+            }
+        }
+        row == self.points
+    }
 }
 
 impl lm::Residuals for Model<'_> {
@@ -301,6 +357,9 @@ impl lm::Residuals for Model<'_> {
     /// records) in one parallel batch. The relative step 1e-3 balances the O(h²)
     /// truncation against the integrators' tolerance-level noise (rtol ~1e-8 / h).
     fn jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
+        if self.sensitivity {
+            return self.sensitivity_jacobian(p, j);
+        }
         let n = p.len();
         let mut xs = Vec::with_capacity(2 * n);
         let mut steps = Vec::with_capacity(n);
@@ -411,6 +470,18 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         .and_then(|o| o.with_gtol(1e-10))
         .map_err(|e| FitError::Invalid(e.to_string()))?;
     let x0: Vec<f64> = params.iter().map(|p| p.start).collect();
+    let paths: Vec<&str> = params.iter().map(|p| p.path.as_str()).collect();
+    let support = cases
+        .iter()
+        .try_for_each(|c| sensitivity_support(&c.scenario, &paths).map_err(|e| format!("{}: {e}", c.data.file_name())));
+    let (sensitivity, gradient) = match (opts.gradient, support) {
+        (Gradient::FiniteDifferences, _) => (false, FD_TEXT.to_string()),
+        (Gradient::Auto | Gradient::Sensitivity, Ok(())) => (true, SENSITIVITY_TEXT.to_string()),
+        (Gradient::Sensitivity, Err(e)) => {
+            return Err(FitError::Invalid(format!("--gradient sensitivity: {e} (use --gradient fd)")))
+        }
+        (Gradient::Auto, Err(e)) => (false, format!("{FD_TEXT}; sensitivities unavailable: {e}")),
+    };
     let control = Control { cancel: opts.cancel.clone() };
     let noise: Vec<f64> = cases.iter().map(|c| noise_level(&c.data)).collect();
     let scales: Vec<f64> = noise.iter().map(|&n| opts.weights.scale(n)).collect();
@@ -422,6 +493,7 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         points: 0,
         progress: opts.progress,
         control,
+        sensitivity,
     };
     let start = probe.per_case(std::slice::from_ref(&x0)).pop().expect("one");
     if probe.cancelled() {
@@ -465,6 +537,7 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         iterations: res.iterations,
         stop: res.termination.to_string(),
         converged: res.termination.converged(),
+        gradient,
     })
 }
 

@@ -37,7 +37,7 @@ pub fn to_json(r: &FitResult) -> Value {
         "kind": r.kind.map_or("mixed", |k| k.name()),
         "unit": r.kind.map(|k| k.error_unit()),
         "weights": r.weights.name(),
-        "gradient": "finite differences (central, relative step 1e-3)",
+        "gradient": r.gradient,
         "params": r.params.iter().map(|p| json!({
             "path": p.param.path, "start": p.param.start, "lower": p.param.lower, "upper": p.param.upper,
             "value": p.value, "std_error": p.std_error, "at_bound": p.at_bound,
@@ -93,9 +93,11 @@ mod tests {
             iterations: 4,
             stop: "small step".into(),
             converged: true,
+            gradient: crate::gradient::SENSITIVITY_TEXT.into(),
         };
         let j = to_json(&r);
         assert_eq!(j["kind"], "concentric");
+        assert!(j["gradient"].as_str().unwrap().contains("sensitivity"));
         assert_eq!(j["unit"], "m/s");
         assert_eq!(j["params"][0]["path"], "muscle.r_pde");
         assert_eq!(j["params"][0]["value"], 0.15);

@@ -43,11 +43,13 @@
 #![warn(missing_docs)]
 
 pub mod align;
+pub mod align_tangent;
 pub mod correlation;
 pub mod data;
 pub mod fit;
 pub mod fit_input;
 pub mod fit_report;
+pub mod gradient;
 pub mod noise;
 pub mod profile;
 pub mod profile_report;

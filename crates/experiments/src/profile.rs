@@ -146,6 +146,7 @@ fn held_fit(
         progress: opts.progress,
         cancel: opts.cancel.clone(),
         weights: result.weights,
+        gradient: opts.gradient,
     };
     match fit(&fixed, &rest, &sub) {
         Ok(r) => Ok(Some(weighted_sse(&r))),

@@ -26,4 +26,4 @@ pub use error::SensitivityError;
 pub use output::{Sensitivities, COLUMNS};
 pub use params::{directions, field_of, Direction, Field, FIELDS};
 pub use real::Real;
-pub use run::{run, run_directions};
+pub use run::{check, run, run_directions};

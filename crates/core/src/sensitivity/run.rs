@@ -36,6 +36,12 @@ pub fn run(scenario: &Scenario, paths: &[&str], control: &Control) -> Result<Sen
     run_directions(scenario, &dirs, control)
 }
 
+/// Whether a run of `scenario` with sensitivities along `dirs` can be made: the checks
+/// [`run_directions`] makes before it integrates (no simulation).
+pub fn check(scenario: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityError> {
+    check_supported(scenario, dirs)
+}
+
 /// Runs `scenario` with the derivatives along general [`Direction`]s (combinations of
 /// fields, e.g. a parameter together with the release time it moves).
 pub fn run_directions(

@@ -1,0 +1,149 @@
+//! How a fit gets its Jacobian: exact forward sensitivities of the runs
+//! ([`sedof_core::sensitivity`], one augmented run per record and iteration) or central
+//! finite differences over full simulations (two runs per parameter and record).
+//!
+//! With sensitivities, a record's residual derivatives are the chain rule through the
+//! comparison ([`crate::align_tangent`]). An afterloaded release (`--lift-off`) moves
+//! with the parameters: the lift-off time `t_L` is where the interpolated isometric force
+//! reaches the weight `m · g`, so its derivative follows from the isometric run's
+//! sensitivities at the bracketing samples `a`, `b`:
+//! `dt_L = (t_b - t_a) · [(dW - dF_a)(F_b - F_a) - (W - F_a)(dF_b - dF_a)] / (F_b - F_a)²`,
+//! and the main run carries each parameter's direction together with `dt_L` on
+//! `protocol.release` (the jump condition at the release does the rest).
+
+use crate::align_tangent::{compare_tangent, TraceTangent};
+use crate::data::Dataset;
+use crate::sim::{with_lift_off, TracePoint};
+use sedof_core::integrate::Control;
+use sedof_core::scenario::{Protocol, Scenario};
+use sedof_core::sensitivity::{self, Direction, Field, Sensitivities};
+use serde_json::Value;
+
+/// How the Jacobian is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Gradient {
+    /// Forward sensitivities where every record supports them, else finite differences.
+    #[default]
+    Auto,
+    /// Forward sensitivities (an error where a record does not support them).
+    Sensitivity,
+    /// Central finite differences over full simulations.
+    FiniteDifferences,
+}
+
+impl Gradient {
+    /// From the command-line name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "auto" => Some(Gradient::Auto),
+            "sensitivity" => Some(Gradient::Sensitivity),
+            "fd" => Some(Gradient::FiniteDifferences),
+            _ => None,
+        }
+    }
+}
+
+/// The text of the fit's `gradient` entry.
+pub const SENSITIVITY_TEXT: &str = "forward sensitivity equations (exact to the solver tolerance)";
+/// The text of the fit's `gradient` entry for finite differences.
+pub const FD_TEXT: &str = "finite differences (central, relative step 1e-3)";
+
+/// Whether a record's scenario (given as JSON) can be differentiated by sensitivities
+/// with respect to `paths`; the reason why not otherwise.
+pub fn sensitivity_support(scenario: &Value, paths: &[&str]) -> Result<(), String> {
+    let sc = Scenario::from_value(scenario).map_err(|e| e.to_string())?;
+    let dirs = sensitivity::directions(paths, &sc).map_err(|e| e.to_string())?;
+    sensitivity::check(&sc, &dirs).map_err(|e| e.to_string())
+}
+
+fn trace_of(s: &Sensitivities) -> (Vec<TracePoint>, usize, usize) {
+    let f = Sensitivities::column("f_m").expect("column");
+    let v = Sensitivities::column("v_m").expect("column");
+    let pts = (0..s.len()).map(|i| TracePoint { t: s.t[i], f_m: s.value(i, f), v_m: s.value(i, v) }).collect();
+    (pts, f, v)
+}
+
+/// Residual derivatives of one record: `rows[i][k]` = d residual `i` / d `paths[k]`, for
+/// the record's scenario `v` (the parameters applied; before the lift-off release is set
+/// when `lift_off`).
+pub fn case_jacobian(
+    v: &Value,
+    lift_off: bool,
+    data: &Dataset,
+    paths: &[&str],
+    control: &Control,
+) -> Result<Vec<Vec<f64>>, String> {
+    let name = data.file_name();
+    let sc = Scenario::from_value(v).map_err(|e| format!("{name}: {e}"))?;
+    let mut dirs = sensitivity::directions(paths, &sc).map_err(|e| format!("{name}: {e}"))?;
+    let (run_sc, d_release) = if lift_off {
+        let lifted: Value = with_lift_off(v, control).map_err(|e| format!("{name}: {e}"))?;
+        let d_lift = lift_off_derivative(&sc, &dirs, control).map_err(|e| format!("{name}: {e}"))?;
+        for (d, dt) in dirs.iter_mut().zip(&d_lift) {
+            // The release is recomputed from the muscle: a given protocol.release is overwritten.
+            d.weights.retain(|(f, _)| *f != Field::Release);
+            d.weights.push((Field::Release, *dt));
+        }
+        (Scenario::from_value(&lifted).map_err(|e| format!("{name}: {e}"))?, d_lift)
+    } else {
+        let d: Vec<f64> =
+            dirs.iter().map(|d| d.weights.iter().filter(|(f, _)| *f == Field::Release).map(|(_, w)| w).sum()).collect();
+        (sc, d)
+    };
+    let s = sensitivity::run_directions(&run_sc, &dirs, control).map_err(|e| format!("{name}: {e}"))?;
+    let (trace, fc, vc) = trace_of(&s);
+    let mut cols = Vec::with_capacity(paths.len());
+    for k in 0..paths.len() {
+        let dtrace: Vec<TraceTangent> =
+            (0..s.len()).map(|i| TraceTangent { f_m: s.derivative(k, i, fc), v_m: s.derivative(k, i, vc) }).collect();
+        let col = compare_tangent(&run_sc, &trace, &dtrace, d_release[k], data).map_err(|e| format!("{name}: {e}"))?;
+        cols.push(col);
+    }
+    let m = cols.first().map_or(0, Vec::len);
+    Ok((0..m).map(|i| cols.iter().map(|c| c[i]).collect()).collect())
+}
+
+/// `dt_L / d direction` of the lift-off time ([`crate::sim::with_lift_off`]).
+fn lift_off_derivative(sc: &Scenario, dirs: &[Direction], control: &Control) -> Result<Vec<f64>, String> {
+    let Protocol::Inertial { length, mass, gravity, .. } = *sc.protocol() else {
+        return Err(format!(
+            "protocol.type = {:?}: a lift-off release needs protocol.type = \"inertial\"",
+            sc.protocol().kind()
+        ));
+    };
+    let iso = sc
+        .edited(|v| v["protocol"] = serde_json::json!({"type": "isometric", "length": length}))
+        .map_err(|e| e.to_string())?;
+    // The isometric variant has no mass or release: those directions keep their other fields.
+    let iso_dirs: Vec<Direction> = dirs
+        .iter()
+        .map(|d| Direction {
+            weights: d
+                .weights
+                .iter()
+                .filter(|(f, _)| !matches!(f, Field::Mass | Field::Gravity | Field::Release))
+                .copied()
+                .collect(),
+            ..d.clone()
+        })
+        .collect();
+    let s = sensitivity::run_directions(&iso, &iso_dirs, control).map_err(|e| e.to_string())?;
+    let (trace, fc, _) = trace_of(&s);
+    let weight = mass * gravity;
+    let k = trace.iter().position(|p| p.f_m >= weight).ok_or("the isometric force never reaches the weight")?;
+    Ok(dirs
+        .iter()
+        .enumerate()
+        .map(|(j, d)| {
+            if k == 0 {
+                return 0.0;
+            }
+            let w_of = |f: Field| d.weights.iter().filter(|(g, _)| *g == f).map(|(_, w)| w).sum::<f64>();
+            let dw = w_of(Field::Mass) * gravity + mass * w_of(Field::Gravity);
+            let (a, b) = (trace[k - 1], trace[k]);
+            let (da, db) = (s.derivative(j, k - 1, fc), s.derivative(j, k, fc));
+            let span = b.f_m - a.f_m;
+            (b.t - a.t) * ((dw - da) * span - (weight - a.f_m) * (db - da)) / (span * span)
+        })
+        .collect())
+}
