@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the simulator core: one RHS evaluation per closure and
-//! protocol kind, and whole runs (no output) per integrator.
+//! protocol kind, whole runs (no output) per integrator, and a run with sensitivities
+//! against the runs of central differences (issue 23).
 //!
 //! `cargo bench -p sedof-core --bench core -- --warm-up-time 1 --measurement-time 3`
 
@@ -73,5 +74,34 @@ fn runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rhs, runs);
+/// Issue 23: one run with the sensitivities of five parameters against the ten runs of
+/// their central differences (and one plain run), on an afterloaded concentric release.
+fn sensitivities(c: &mut Criterion) {
+    let text = include_str!("../../../scenarios/guenther2007/concentric-400.json");
+    let sc = Scenario::from_json(text).unwrap();
+    let p = Problem::new(&sc).unwrap();
+    let paths = [
+        "muscle.f_ae_max",
+        "muscle.d_pde_max",
+        "muscle.r_pde",
+        "activation_dynamics.tau_act",
+        "muscle.serial.stiffness",
+    ];
+    let mut g = c.benchmark_group("sensitivity");
+    g.bench_function("plain_run", |b| b.iter(|| black_box(run(&p, &mut NullSink, &Control::default()).samples)));
+    g.bench_function("sensitivity_run_5", |b| {
+        b.iter(|| black_box(sedof_core::sensitivity::run(&sc, &paths, &Control::default()).unwrap().steps))
+    });
+    g.bench_function("fd_runs_10", |b| {
+        b.iter(|| {
+            for _ in 0..10 {
+                let p = Problem::new(&sc).unwrap();
+                black_box(run(&p, &mut NullSink, &Control::default()).samples);
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rhs, runs, sensitivities);
 criterion_main!(benches);

@@ -231,6 +231,9 @@ pub fn case_residuals(case: &Case, params: &[Param], x: &[f64], control: &Contro
 /// Residuals of one record, or why they could not be computed.
 type CaseResiduals = Result<Vec<f64>, String>;
 
+/// Residual derivatives of one record (rows of residuals), or why not.
+type CaseJacobian = Result<Vec<Vec<f64>>, String>;
+
 struct Model<'a> {
     cases: &'a [Case],
     /// What each case's residuals are divided by.
@@ -297,7 +300,7 @@ impl Model<'_> {
     fn sensitivity_jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
         let n = self.cases.len();
         let paths: Vec<&str> = self.params.iter().map(|q| q.path.as_str()).collect();
-        let slots: Vec<Mutex<Option<Result<Vec<Vec<f64>>, String>>>> = (0..n).map(|_| Mutex::new(None)).collect();
+        let slots: Vec<Mutex<Option<CaseJacobian>>> = (0..n).map(|_| Mutex::new(None)).collect();
         let next = AtomicUsize::new(0);
         std::thread::scope(|s| {
             for _ in 0..self.threads.clamp(1, n.max(1)) {

@@ -93,14 +93,22 @@ pub fn case_jacobian(
     let s = sensitivity::run_directions(&run_sc, &dirs, control).map_err(|e| format!("{name}: {e}"))?;
     let (trace, fc, vc) = trace_of(&s);
     let mut cols = Vec::with_capacity(paths.len());
-    for k in 0..paths.len() {
+    for (k, dt) in d_release.iter().enumerate() {
         let dtrace: Vec<TraceTangent> =
             (0..s.len()).map(|i| TraceTangent { f_m: s.derivative(k, i, fc), v_m: s.derivative(k, i, vc) }).collect();
-        let col = compare_tangent(&run_sc, &trace, &dtrace, d_release[k], data).map_err(|e| format!("{name}: {e}"))?;
+        let col = compare_tangent(&run_sc, &trace, &dtrace, *dt, data).map_err(|e| format!("{name}: {e}"))?;
         cols.push(col);
     }
     let m = cols.first().map_or(0, Vec::len);
     Ok((0..m).map(|i| cols.iter().map(|c| c[i]).collect()).collect())
+}
+
+/// `dt_L / d path` of the lift-off time of [`crate::sim::with_lift_off`] for a scenario
+/// given as JSON, one entry per path.
+pub fn lift_off_time_derivative(v: &Value, paths: &[&str], control: &Control) -> Result<Vec<f64>, String> {
+    let sc = Scenario::from_value(v).map_err(|e| e.to_string())?;
+    let dirs = sensitivity::directions(paths, &sc).map_err(|e| e.to_string())?;
+    lift_off_derivative(&sc, &dirs, control)
 }
 
 /// `dt_L / d direction` of the lift-off time ([`crate::sim::with_lift_off`]).

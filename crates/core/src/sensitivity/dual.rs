@@ -143,7 +143,8 @@ impl<const K: usize> Real for Dual<K> {
             // derivative in x vanishes for y > 1, and x^y ln x -> 0.
             return Dual { re: v, eps: [0.0; K] };
         }
-        let dx = y.re * self.re.powf(y.re - 1.0);
+        // x^(y-1) = x^y / x: one power instead of two (derivative lanes only).
+        let dx = y.re * v / self.re;
         let dy = if y.eps.iter().any(|e| *e != 0.0) { v * self.re.ln() } else { 0.0 };
         let mut eps = [0.0; K];
         for (k, e) in eps.iter_mut().enumerate() {

@@ -1,0 +1,233 @@
+//! Issue 23's check: with `solver.rtol = 1e-11` and `solver.atol = 1e-14`, the residual
+//! Jacobians from forward sensitivities agree with central differences to 1e-5 (max-norm,
+//! relative to the largest entry) for the parameter sets of the fit commands in
+//! `docs/experiments.md`, at their start values; and the shipped concentric fit gives
+//! the same values with both gradients to 1e-3 relative.
+//!
+//! The records are read from `../shared/data/guenther2007` (or `SEDOF_GUENTHER2007_DIR`);
+//! without them the tests print a note and pass.
+
+use sedof_core::integrate::Control;
+use sedof_experiments::fit::{self, case_residuals, with_params, FitOptions};
+use sedof_experiments::fit_input::{Prepared, Request};
+use sedof_experiments::gradient::{case_jacobian, lift_off_time_derivative, Gradient};
+use sedof_experiments::noise::Weights;
+use sedof_experiments::sim::with_lift_off;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("SEDOF_GUENTHER2007_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("..").join("shared").join("data").join("guenther2007"));
+    if dir.join("isometric").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("note: {} not found (set SEDOF_GUENTHER2007_DIR); skipping", dir.display());
+        None
+    }
+}
+
+fn records(dir: &Path, kind: &str, suffixes: &[&str]) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir.join(kind))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "dat"))
+        .filter(|p| suffixes.is_empty() || suffixes.iter().any(|s| p.to_str().unwrap().ends_with(s)))
+        .collect();
+    v.sort();
+    v
+}
+
+fn prepare(scenario: &str, data: Vec<PathBuf>, params: &[&str], bounds: &[&str], tight: bool) -> Prepared {
+    prepare_with(scenario, data, params, bounds, tight, false)
+}
+
+fn prepare_with(
+    scenario: &str,
+    data: Vec<PathBuf>,
+    params: &[&str],
+    bounds: &[&str],
+    tight: bool,
+    lift_off: bool,
+) -> Prepared {
+    let mut sets = Vec::new();
+    if tight {
+        sets = vec!["solver.rtol=1e-11".to_string(), "solver.atol=1e-14".to_string()];
+    }
+    let req = Request {
+        scenario: root().join(scenario),
+        data,
+        params: params.iter().map(|s| s.to_string()).collect(),
+        bounds: bounds.iter().map(|s| s.to_string()).collect(),
+        sets,
+        lift_off,
+        max_iterations: 30,
+        threads: Some(1),
+    };
+    req.prepare(&|p: &Path| std::fs::read_to_string(p).map_err(|e| e.to_string())).unwrap()
+}
+
+/// Per parameter (Jacobian column, over all records), the largest difference between the
+/// sensitivity Jacobian and central differences (relative step `step`), relative to the
+/// column's largest entry; the worst column's.
+fn jacobian_mismatch(p: &Prepared, step: f64) -> f64 {
+    let control = Control::default();
+    let x: Vec<f64> = p.params.iter().map(|q| q.start).collect();
+    let paths: Vec<&str> = p.params.iter().map(|q| q.path.as_str()).collect();
+    let (mut worst, mut big) = (vec![0.0_f64; x.len()], vec![0.0_f64; x.len()]);
+    for c in &p.cases {
+        let v = with_params(&c.scenario, &p.params, &x).unwrap();
+        let js = case_jacobian(&v, c.lift_off, &c.data, &paths, &control).unwrap();
+        for k in 0..x.len() {
+            let h = step * x[k].abs();
+            let (mut a, mut b) = (x.clone(), x.clone());
+            a[k] += h;
+            b[k] -= h;
+            let ra = case_residuals(c, &p.params, &a, &control).unwrap();
+            let rb = case_residuals(c, &p.params, &b, &control).unwrap();
+            assert_eq!(ra.len(), js.len());
+            for i in 0..js.len() {
+                let fd = (ra[i] - rb[i]) / (2.0 * h);
+                big[k] = big[k].max(fd.abs());
+                worst[k] = worst[k].max((js[i][k] - fd).abs());
+            }
+        }
+    }
+    worst.iter().zip(&big).fold(0.0, |m, (w, b)| m.max(w / b))
+}
+
+#[test]
+fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits() {
+    let Some(d) = data_dir() else { return };
+    let concentric = prepare(
+        "scenarios/guenther2007",
+        records(&d, "concentric", &[]),
+        &[
+            "muscle.f_ae_max",
+            "muscle.d_pde_max",
+            "muscle.r_pde",
+            "activation_dynamics.tau_act",
+            "muscle.serial.stiffness",
+        ],
+        &["muscle.r_pde=0.001:0.5"],
+        true,
+    );
+    let isometric = prepare(
+        "scenarios/guenther2007",
+        records(&d, "isometric", &[]),
+        &[
+            "muscle.f_ae_max",
+            "activation_dynamics.tau_act",
+            "activation_dynamics.tau_deact",
+            "muscle.force_length.l_opt",
+            "muscle.force_length.ascending.width",
+            "muscle.force_length.ascending.exponent",
+            "muscle.force_length.descending.width",
+            "muscle.force_length.descending.exponent",
+        ],
+        &["muscle.force_length.l_opt=0.04:0.06"],
+        true,
+    );
+    let quick = prepare(
+        "scenarios/guenther2007",
+        records(&d, "quickrelease", &[]),
+        &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
+        &["muscle.r_pde=0.001:0.5"],
+        true,
+    );
+    let pee = prepare(
+        "docs/experiments/pee",
+        records(&d, "isometric", &["108.dat", "110.dat"]),
+        &["muscle.parallel.slack_length", "muscle.parallel.stiffness", "muscle.f_ae_max"],
+        &["muscle.parallel.slack_length=0.045:0.056"],
+        true,
+    );
+    // The differences need their own step: large enough for the tolerance-level noise,
+    // small enough for the kinks (the bell law's |x|^1.4 at l_opt, a change of the
+    // nearest segment of a quick-release trajectory), where they converge only linearly.
+    // Measured worst columns at steps 1e-3 / 1e-4 / 1e-5 / 1e-6: isometric 7.6e-4 /
+    // 3.3e-5 / 1.3e-6 / 6.6e-6, concentric 2.6e-6 / 1.2e-7 / 1.2e-7 / 2.7e-7, quick
+    // release 9.8e-3 / 4.4e-3 / 5.0e-5 / 2.1e-6, PEE 1.5e-7 / 9.5e-7 / 1.1e-5 / 9.0e-5.
+    for (name, p, step) in [
+        ("isometric", isometric, 1e-5),
+        ("concentric", concentric, 1e-4),
+        ("quick release", quick, 1e-6),
+        ("pee", pee, 1e-3),
+    ] {
+        let e = jacobian_mismatch(&p, step);
+        eprintln!("{name}: relative mismatch {e:.2e} (step {step:e})");
+        assert!(e < 1e-5, "{name}: sensitivity vs central differences {e:e}");
+    }
+}
+
+#[test]
+fn a_shipped_fit_gives_the_same_values_with_both_gradients() {
+    let Some(d) = data_dir() else { return };
+    let p = prepare(
+        "scenarios/guenther2007",
+        records(&d, "concentric", &[]),
+        &[
+            "muscle.f_ae_max",
+            "muscle.d_pde_max",
+            "muscle.r_pde",
+            "activation_dynamics.tau_act",
+            "muscle.serial.stiffness",
+        ],
+        &["muscle.r_pde=0.001:0.5"],
+        false,
+    );
+    let run = |gradient| {
+        let opts = FitOptions { threads: 2, weights: Weights::Equal, gradient, ..FitOptions::default() };
+        fit::fit(&p.cases, &p.params, &opts).unwrap()
+    };
+    let (s, f) = (run(Gradient::Sensitivity), run(Gradient::FiniteDifferences));
+    assert!(
+        s.gradient.contains("sensitivity") && f.gradient.contains("finite differences"),
+        "{} / {}",
+        s.gradient,
+        f.gradient
+    );
+    for (a, b) in s.params.iter().zip(&f.params) {
+        let rel = (a.value - b.value).abs() / b.value.abs();
+        assert!(rel < 1e-3, "{}: {} vs {} ({rel:e})", a.param.path, a.value, b.value);
+    }
+}
+
+/// `--lift-off`: the release moves with the muscle and the load. The lift-off time's
+/// derivative against central differences of `with_lift_off`, and the residual Jacobian
+/// of afterloaded concentric records (aligned at the release) against central
+/// differences of whole fits' residuals.
+#[test]
+fn lift_off_release_time_and_residuals_agree_with_central_differences() {
+    let Some(d) = data_dir() else { return };
+    let params = ["muscle.f_ae_max", "protocol.mass", "activation_dynamics.tau_act", "muscle.serial.stiffness"];
+    let p = prepare_with(
+        "scenarios/guenther2007",
+        records(&d, "concentric", &["100.dat", "800.dat"]),
+        &params,
+        &[],
+        true,
+        true,
+    );
+    let control = Control::default();
+    for c in &p.cases {
+        let dt = lift_off_time_derivative(&c.scenario, &params, &control).unwrap();
+        for (k, path) in params.iter().enumerate() {
+            let v0 = fit::value_at(&c.scenario, path).unwrap();
+            let h = 1e-4 * v0;
+            let at = |x: f64| {
+                let v = with_params(&c.scenario, &p.params[k..=k], &[x]).unwrap();
+                with_lift_off(&v, &control).unwrap()["protocol"]["release"].as_f64().unwrap()
+            };
+            let fd = (at(v0 + h) - at(v0 - h)) / (2.0 * h);
+            assert!((dt[k] - fd).abs() <= 1e-5 * fd.abs(), "{}: dt_L/d{path} = {} vs {fd}", c.data.file_name(), dt[k]);
+        }
+    }
+    let e = jacobian_mismatch(&p, 1e-4);
+    eprintln!("lift-off concentric: relative mismatch {e:.2e}");
+    assert!(e < 1e-5, "lift-off: sensitivity vs central differences {e:e}");
+}
