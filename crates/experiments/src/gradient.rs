@@ -16,7 +16,7 @@ use crate::data::Dataset;
 use crate::sim::{with_lift_off, TracePoint};
 use sedof_core::integrate::Control;
 use sedof_core::scenario::{Protocol, Scenario};
-use sedof_core::sensitivity::{self, Direction, Field, Sensitivities};
+use sedof_core::sensitivity::{self, Direction, ErrorControl, Field, Sensitivities};
 use serde_json::Value;
 
 /// How the Jacobian is computed.
@@ -90,7 +90,7 @@ pub fn case_jacobian(
             dirs.iter().map(|d| d.weights.iter().filter(|(f, _)| *f == Field::Release).map(|(_, w)| w).sum()).collect();
         (sc, d)
     };
-    let s = sensitivity::run_directions(&run_sc, &dirs, control).map_err(|e| format!("{name}: {e}"))?;
+    let s = sensitivity::run_with(&run_sc, &dirs, control, ErrorControl::State).map_err(|e| format!("{name}: {e}"))?;
     let (trace, fc, vc) = trace_of(&s);
     let mut cols = Vec::with_capacity(paths.len());
     for (k, dt) in d_release.iter().enumerate() {
@@ -135,7 +135,7 @@ fn lift_off_derivative(sc: &Scenario, dirs: &[Direction], control: &Control) -> 
             ..d.clone()
         })
         .collect();
-    let s = sensitivity::run_directions(&iso, &iso_dirs, control).map_err(|e| e.to_string())?;
+    let s = sensitivity::run_with(&iso, &iso_dirs, control, ErrorControl::State).map_err(|e| e.to_string())?;
     let (trace, fc, _) = trace_of(&s);
     let weight = mass * gravity;
     let k = trace.iter().position(|p| p.f_m >= weight).ok_or("the isometric force never reaches the weight")?;

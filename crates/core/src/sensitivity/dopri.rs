@@ -1,7 +1,8 @@
 //! Dormand-Prince 5(4) on a heap vector of any length, with its 4th-order continuous
 //! extension (Hairer, Nørsett & Wanner, *Solving ODEs I*, Sec. II.5-6), for the state
-//! augmented with its sensitivities. Error control covers every component (state and
-//! sensitivities alike), so the derivatives are as accurate as the tolerances say.
+//! augmented with its sensitivities. The error test covers every component (state and
+//! sensitivities alike), or the leading state components only
+//! ([`ErrorControl`](super::ErrorControl)).
 //!
 //! The state's own dopri5 (`integrate/explicit.rs`, from `ode_solvers`) is built on stack
 //! vectors of 5 to 10 components; the augmented system has `n (1 + K)` of them.
@@ -71,6 +72,8 @@ pub(crate) struct Settings {
     pub atol: f64,
     /// Largest number of step attempts.
     pub budget: u64,
+    /// The error test covers the first `controlled` components (all: `usize::MAX`).
+    pub controlled: usize,
 }
 
 /// Integrates `y' = f(t, y)` from `t0` to `t1`, handing every accepted step's interpolant
@@ -126,7 +129,8 @@ pub(crate) fn integrate(
             }
         }
         let mut err = 0.0;
-        for i in 0..n {
+        let nc = opts.controlled.min(n);
+        for i in 0..nc {
             let mut e = 0.0;
             for (j, kj) in k.iter().enumerate() {
                 e += E[j] * kj[i];
@@ -135,7 +139,7 @@ pub(crate) fn integrate(
             let r = h * e / sc;
             err += r * r;
         }
-        let err = (err / n as f64).sqrt();
+        let err = (err / nc as f64).sqrt();
         if !err.is_finite() {
             h *= 0.2;
             rejected_last = true;
@@ -208,7 +212,7 @@ mod tests {
             dy[0] = y[1];
             dy[1] = -y[0];
         };
-        let opts = Settings { rtol: 1e-10, atol: 1e-12, budget: 100_000 };
+        let opts = Settings { rtol: 1e-10, atol: 1e-12, budget: 100_000, controlled: usize::MAX };
         let mut worst: f64 = 0.0;
         let mut out = [0.0; 2];
         let mut steps = 0;

@@ -23,7 +23,7 @@ mod tests;
 
 pub use dual::Dual;
 pub use error::SensitivityError;
-pub use output::{Sensitivities, COLUMNS};
+pub use output::{ErrorControl, Sensitivities, COLUMNS};
 pub use params::{directions, field_of, Direction, Field, FIELDS};
 pub use real::Real;
-pub use run::{check, run, run_directions};
+pub use run::{check, run, run_directions, run_with};

@@ -9,6 +9,20 @@ pub const COLUMNS: [&str; 20] = [
     "f_pee", "p_m", "w_ae", "q_pde", "q_h0",
 ];
 
+/// What the integrator's error test covers in a run with sensitivities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorControl {
+    /// State and sensitivities: every derivative is accurate to the tolerances (CVODES'
+    /// `errconS = true`). The default.
+    #[default]
+    Full,
+    /// The state only: the sensitivities ride on the state's steps, and are then the
+    /// derivatives of the computed (discrete) solution along that step sequence (the
+    /// augmented Runge-Kutta step is the forward-mode derivative of the state's step);
+    /// about half the steps. What a fit's Jacobian needs.
+    State,
+}
+
 /// Samples and their derivatives.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sensitivities {

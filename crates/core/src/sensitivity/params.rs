@@ -118,7 +118,7 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
             }
         },
         ("muscle", "closure.kappa") if matches!(m.closure, Closure::Gearing { .. }) => {
-            return Err(unsupported(path, "the gearing closure (Eqs. 6-11) is not differentiated; use --gradient fd"))
+            return Err(unsupported(path, "the gearing closure (Eqs. 6-11) is not differentiated"))
         }
         ("activation_dynamics", r) => match (scenario.drive(), r) {
             (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "tau_act") => Field::TauAct,

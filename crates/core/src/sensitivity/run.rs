@@ -17,7 +17,7 @@ use super::dopri::{self, Dense, Failure, Settings};
 use super::dual::Dual;
 use super::error::SensitivityError;
 use super::lifted::Lifted;
-use super::output::{Sensitivities, COLUMNS};
+use super::output::{ErrorControl, Sensitivities, COLUMNS};
 use super::params::{directions, Direction, Field};
 use super::real::Real;
 use super::rhs::{derivative, snapshot, Snap};
@@ -43,24 +43,35 @@ pub fn check(scenario: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityE
 }
 
 /// Runs `scenario` with the derivatives along general [`Direction`]s (combinations of
-/// fields, e.g. a parameter together with the release time it moves).
+/// fields, e.g. a parameter together with the release time it moves), with full error
+/// control.
 pub fn run_directions(
     scenario: &Scenario,
     dirs: &[Direction],
     control: &Control,
+) -> Result<Sensitivities, SensitivityError> {
+    run_with(scenario, dirs, control, ErrorControl::Full)
+}
+
+/// [`run_directions`] with a choice of what the error test covers.
+pub fn run_with(
+    scenario: &Scenario,
+    dirs: &[Direction],
+    control: &Control,
+    errors: ErrorControl,
 ) -> Result<Sensitivities, SensitivityError> {
     check_supported(scenario, dirs)?;
     let problem = Problem::new(scenario)?;
     let mut out: Option<Sensitivities> = None;
     for chunk in dirs.chunks(8) {
         let part = match chunk.len() {
-            1 => run_k::<1>(&problem, scenario, chunk, control),
-            2 => run_k::<2>(&problem, scenario, chunk, control),
-            3 => run_k::<3>(&problem, scenario, chunk, control),
-            4 => run_k::<4>(&problem, scenario, chunk, control),
-            5 => run_k::<5>(&problem, scenario, chunk, control),
-            6 => run_k::<6>(&problem, scenario, chunk, control),
-            _ => run_k::<8>(&problem, scenario, chunk, control),
+            1 => run_k::<1>(&problem, scenario, chunk, control, errors),
+            2 => run_k::<2>(&problem, scenario, chunk, control, errors),
+            3 => run_k::<3>(&problem, scenario, chunk, control, errors),
+            4 => run_k::<4>(&problem, scenario, chunk, control, errors),
+            5 => run_k::<5>(&problem, scenario, chunk, control, errors),
+            6 => run_k::<6>(&problem, scenario, chunk, control, errors),
+            _ => run_k::<8>(&problem, scenario, chunk, control, errors),
         }?;
         out = Some(match out {
             None => part,
@@ -175,6 +186,7 @@ struct Runner<'a, const K: usize> {
     k: u64,
     steps: u64,
     attempts: u64,
+    errors: ErrorControl,
 }
 
 fn run_k<const K: usize>(
@@ -182,6 +194,7 @@ fn run_k<const K: usize>(
     sc: &Scenario,
     dirs: &[Direction],
     control: &Control,
+    errors: ErrorControl,
 ) -> Result<Sensitivities, SensitivityError> {
     let lanes = |f: Field| -> Vec<f64> {
         let mut v = vec![0.0; K];
@@ -204,6 +217,7 @@ fn run_k<const K: usize>(
         k: 0,
         steps: 0,
         attempts: 0,
+        errors,
     };
     let (ph0, y0) = p.initial();
     let y0 = initial_state(&r.lp, p, sc, &ph0, y0, &lanes);
@@ -415,8 +429,16 @@ impl<const K: usize> Runner<'_, K> {
         let mut z = vec![0.0; n * (1 + K)];
         pack(y, &mut z);
         let solver = self.p.solver();
-        let opts =
-            Settings { rtol: solver.rtol, atol: solver.atol, budget: solver.max_steps.saturating_sub(self.attempts) };
+        let controlled = match self.errors {
+            ErrorControl::Full => usize::MAX,
+            ErrorControl::State => n,
+        };
+        let opts = Settings {
+            rtol: solver.rtol,
+            atol: solver.atol,
+            budget: solver.max_steps.saturating_sub(self.attempts),
+            controlled,
+        };
         let mech = self.lp.mechanics(ph);
         let lp = self.lp;
         let mut f = |t: f64, z: &[f64], dz: &mut [f64]| {
