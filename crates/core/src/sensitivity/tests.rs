@@ -177,3 +177,21 @@ fn unsupported_paths_and_methods_are_named() {
     let e = run(&gear, &["muscle.f_ae_max"], &Control::default()).unwrap_err().to_string();
     assert!(e.contains("muscle.closure.kappa = ") && e.contains("gearing closure"), "{e}");
 }
+
+/// The state-only error test takes fewer steps and still gives the derivatives to the
+/// tolerance (at rtol 1e-11).
+#[test]
+fn state_only_error_control_takes_fewer_steps_for_the_same_derivatives() {
+    let sc = tight(&shipped("scenarios/guenther2007/concentric-400.json"));
+    let dirs = directions(&["muscle.f_ae_max", "muscle.serial.stiffness", "protocol.mass"], &sc).unwrap();
+    let full = run_with(&sc, &dirs, &Control::default(), ErrorControl::Full).unwrap();
+    let state = run_with(&sc, &dirs, &Control::default(), ErrorControl::State).unwrap();
+    assert!(state.steps < full.steps, "{} vs {} steps", state.steps, full.steps);
+    let v = Sensitivities::column("v_m").unwrap();
+    for k in 0..dirs.len() {
+        let (a, b) = (full.derivative_series(k, v), state.derivative_series(k, v));
+        let big = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let err = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", dirs[k].name);
+    }
+}
