@@ -356,3 +356,48 @@ fn mismatched_or_broken_inputs_are_invalid_input() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("concentric-123.json"), "{}", stderr(&o));
 }
+
+/// Issue 23: `--gradient sensitivity|fd`, sensitivities by default; the JSON's `gradient`
+/// entry and the text output name the method; a closure without sensitivities falls back
+/// to finite differences by default and is refused with `--gradient sensitivity`.
+#[test]
+fn fit_gradient_is_chosen_named_and_refused_where_unavailable() {
+    let Some(dir) = data_dir() else { return };
+    let data = dir.join("isometric/33_isometric_piglet_guenther100.dat");
+    let tmp = tempfile::tempdir().unwrap();
+    let folder = root().join("scenarios/guenther2007");
+    let fit = |extra: &[&str]| {
+        let mut args =
+            vec!["fit", folder.to_str().unwrap(), data.to_str().unwrap(), "--param", "muscle.f_ae_max", "-q"];
+        args.extend_from_slice(extra);
+        sedof(tmp.path(), &args)
+    };
+    let o = fit(&["--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let sens = json(&o);
+    assert!(sens["gradient"].as_str().unwrap().contains("sensitivity"), "{}", sens["gradient"]);
+    let o = fit(&["--json", "--gradient", "fd"]);
+    let fd = json(&o);
+    assert!(fd["gradient"].as_str().unwrap().contains("finite differences"), "{}", fd["gradient"]);
+    let (a, b) = (sens["params"][0]["value"].as_f64().unwrap(), fd["params"][0]["value"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-3 * b, "{a} vs {b}");
+    let o = fit(&[]);
+    assert!(stdout(&o).lines().next().unwrap().contains("gradients by forward sensitivities"), "{}", stdout(&o));
+    let o = fit(&["--gradient", "fd"]);
+    assert!(stdout(&o).lines().next().unwrap().contains("gradients by finite differences"), "{}", stdout(&o));
+    let gear = r#"muscle.closure={"type":"gearing","kappa":0.2}"#;
+    let o = fit(&["--set", gear, "--json", "--max-iterations", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let g = json(&o)["gradient"].as_str().unwrap().to_string();
+    assert!(g.starts_with("finite differences") && g.contains("gearing closure"), "{g}");
+    let o = fit(&["--set", gear, "--gradient", "sensitivity"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--gradient sensitivity:") && stderr(&o).contains("muscle.closure.kappa"),
+        "{}",
+        stderr(&o)
+    );
+    let o = fit(&["--gradient", "adjoint"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("must be sensitivity or fd"), "{}", stderr(&o));
+}

@@ -128,7 +128,10 @@ fn check_supported(sc: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityE
     let moves_release = dirs.iter().any(|d| d.weights.iter().any(|(f, w)| *f == Field::Release && *w != 0.0));
     if moves_release {
         let (Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. }) = *sc.protocol() else {
-            unreachable!("the release field exists for inertial and isotonic protocols only")
+            return Err(SensitivityError::Unsupported {
+                path: "protocol.release".into(),
+                reason: format!("protocol.type = {:?} has no release", sc.protocol().kind()),
+            });
         };
         if release <= 0.0 {
             return Err(SensitivityError::Unsupported {
