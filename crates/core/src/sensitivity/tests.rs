@@ -188,10 +188,10 @@ fn state_only_error_control_takes_fewer_steps_for_the_same_derivatives() {
     let state = run_with(&sc, &dirs, &Control::default(), ErrorControl::State).unwrap();
     assert!(state.steps < full.steps, "{} vs {} steps", state.steps, full.steps);
     let v = Sensitivities::column("v_m").unwrap();
-    for k in 0..dirs.len() {
+    for (k, d) in dirs.iter().enumerate() {
         let (a, b) = (full.derivative_series(k, v), state.derivative_series(k, v));
         let big = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let err = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
-        assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", dirs[k].name);
+        assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", d.name);
     }
 }
