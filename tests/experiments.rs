@@ -401,3 +401,39 @@ fn fit_gradient_is_chosen_named_and_refused_where_unavailable() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("must be sensitivity or fd"), "{}", stderr(&o));
 }
+
+#[test]
+fn fit_ftol_polishes_and_bad_values_are_refused() {
+    let Some(dir) = data_dir() else { return };
+    let data = dir.join("quickrelease/34_quickrelease_piglet_guenther400.dat");
+    let tmp = tempfile::tempdir().unwrap();
+    let folder = root().join("scenarios/guenther2007");
+    let fit = |extra: &[&str]| {
+        let mut args = vec![
+            "fit",
+            folder.to_str().unwrap(),
+            data.to_str().unwrap(),
+            "--param",
+            "muscle.f_ae_max",
+            "--param",
+            "muscle.r_pde",
+            "--bounds",
+            "muscle.r_pde=0.001:0.5",
+            "--weights",
+            "equal",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        sedof(tmp.path(), &args)
+    };
+    let loose = json(&fit(&["--json"]));
+    let tight = json(&fit(&["--json", "--ftol", "1e-10"]));
+    let (a, b) = (loose["rms_after"].as_f64().unwrap(), tight["rms_after"].as_f64().unwrap());
+    assert!(b <= a, "a tighter ftol ended at a higher RMS: {b} > {a}");
+    assert!(tight["iterations"].as_u64().unwrap() >= loose["iterations"].as_u64().unwrap());
+    for (bad, shown) in [("--ftol=-1", "-1"), ("--ftol=nan", "NaN"), ("--ftol=inf", "inf")] {
+        let o = fit(&[bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(stderr(&o).contains(&format!("--ftol {shown}: must be finite and >= 0")), "{bad}: {}", stderr(&o));
+    }
+}

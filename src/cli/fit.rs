@@ -58,6 +58,10 @@ pub struct FitArgs {
     /// Most Levenberg-Marquardt iterations.
     #[arg(long, value_name = "N", default_value_t = 30)]
     pub max_iterations: usize,
+    /// Stop when an accepted step lowers the weighted sum of squares by less than this
+    /// share of it (finite, >= 0). Smaller values polish fits in flat valleys.
+    #[arg(long, value_name = "X", default_value_t = 1e-6)]
+    pub ftol: f64,
     /// Worker threads for the simulations (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -100,6 +104,9 @@ fn parse_gradient(s: &str) -> Result<Gradient, String> {
 /// Checks every input (records, scenarios, parameters, bounds) before any fitting
 /// (`sedof_experiments::fit_input`); every refusal exits 2.
 fn prepare(args: &FitArgs) -> CliResult<Prepared> {
+    if !(args.ftol.is_finite() && args.ftol >= 0.0) {
+        return Err(CliError::invalid(anyhow!("--ftol {}: must be finite and >= 0", args.ftol)));
+    }
     if args.profile && args.profile_points < 3 {
         return Err(CliError::invalid(anyhow!("--profile-points {}: must be >= 3", args.profile_points)));
     }
@@ -169,6 +176,7 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
     };
     let mut opts = FitOptions {
         max_iterations: args.max_iterations,
+        ftol: args.ftol,
         progress: Some(&tick),
         cancel: Some(cancel),
         weights: args.weights,
