@@ -357,6 +357,16 @@ fn mismatched_or_broken_inputs_are_invalid_input() {
     assert!(stderr(&o).contains("concentric-123.json"), "{}", stderr(&o));
 }
 
+/// `sedof fit scenarios/guenther2007 DATA PARAMS -q EXTRA` run in `dir`.
+fn fit_one(dir: &Path, data: &Path, params: &[&str], extra: &[&str]) -> std::process::Output {
+    let folder = root().join("scenarios/guenther2007");
+    let mut args = vec!["fit", folder.to_str().unwrap(), data.to_str().unwrap()];
+    args.extend_from_slice(params);
+    args.push("-q");
+    args.extend_from_slice(extra);
+    sedof(dir, &args)
+}
+
 /// Issue 23: `--gradient sensitivity|fd`, sensitivities by default; the JSON's `gradient`
 /// entry and the text output name the method; a closure without sensitivities falls back
 /// to finite differences by default and is refused with `--gradient sensitivity`.
@@ -365,13 +375,7 @@ fn fit_gradient_is_chosen_named_and_refused_where_unavailable() {
     let Some(dir) = data_dir() else { return };
     let data = dir.join("isometric/33_isometric_piglet_guenther100.dat");
     let tmp = tempfile::tempdir().unwrap();
-    let folder = root().join("scenarios/guenther2007");
-    let fit = |extra: &[&str]| {
-        let mut args =
-            vec!["fit", folder.to_str().unwrap(), data.to_str().unwrap(), "--param", "muscle.f_ae_max", "-q"];
-        args.extend_from_slice(extra);
-        sedof(tmp.path(), &args)
-    };
+    let fit = |extra: &[&str]| fit_one(tmp.path(), &data, &["--param", "muscle.f_ae_max"], extra);
     let o = fit(&["--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let sens = json(&o);
@@ -407,25 +411,8 @@ fn fit_ftol_polishes_and_bad_values_are_refused() {
     let Some(dir) = data_dir() else { return };
     let data = dir.join("quickrelease/34_quickrelease_piglet_guenther400.dat");
     let tmp = tempfile::tempdir().unwrap();
-    let folder = root().join("scenarios/guenther2007");
-    let fit = |extra: &[&str]| {
-        let mut args = vec![
-            "fit",
-            folder.to_str().unwrap(),
-            data.to_str().unwrap(),
-            "--param",
-            "muscle.f_ae_max",
-            "--param",
-            "muscle.r_pde",
-            "--bounds",
-            "muscle.r_pde=0.001:0.5",
-            "--weights",
-            "equal",
-            "-q",
-        ];
-        args.extend_from_slice(extra);
-        sedof(tmp.path(), &args)
-    };
+    let params = ["--param", "muscle.f_ae_max", "--param", "muscle.r_pde", "--bounds", "muscle.r_pde=0.001:0.5"];
+    let fit = |extra: &[&str]| fit_one(tmp.path(), &data, &params, &[&["--weights", "equal"], extra].concat());
     let loose = json(&fit(&["--json"]));
     let tight = json(&fit(&["--json", "--ftol", "1e-10"]));
     let (a, b) = (loose["rms_after"].as_f64().unwrap(), tight["rms_after"].as_f64().unwrap());

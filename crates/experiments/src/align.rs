@@ -263,21 +263,34 @@ fn interpolate(trace: &[TracePoint], t: f64, f: impl Fn(&TracePoint) -> f64) -> 
 /// Nearest point of the polyline `curve` to `p` in the plane scaled by `(sx, sy)`:
 /// `(x, y, distance in scaled units)`.
 fn nearest(curve: &[(f64, f64)], p: (f64, f64), sx: f64, sy: f64) -> (f64, f64, f64) {
-    let (px, py) = (p.0 / sx, p.1 / sy);
     let mut best = (curve[0].0, curve[0].1, f64::INFINITY);
     for w in curve.windows(2) {
-        let (ax, ay) = (w[0].0 / sx, w[0].1 / sy);
-        let (bx, by) = (w[1].0 / sx, w[1].1 / sy);
-        let (dx, dy) = (bx - ax, by - ay);
-        let len2 = dx * dx + dy * dy;
-        let s = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let (qx, qy) = (ax + s * dx, ay + s * dy);
-        let d = ((px - qx).powi(2) + (py - qy).powi(2)).sqrt();
+        let (_, (qx, qy), d) = project_on_segment(w[0], w[1], p, sx, sy);
         if d < best.2 {
             best = (qx * sx, qy * sy, d);
         }
     }
     best
+}
+
+/// The point of segment `a`-`b` nearest to `p` in the plane scaled by `(sx, sy)`:
+/// `(its position s in [0, 1] along the segment, the point in scaled units, the scaled
+/// distance)`. Shared with the tangent of the comparison (`align_tangent.rs`).
+pub(crate) fn project_on_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    p: (f64, f64),
+    sx: f64,
+    sy: f64,
+) -> (f64, (f64, f64), f64) {
+    let (px, py) = (p.0 / sx, p.1 / sy);
+    let (ax, ay) = (a.0 / sx, a.1 / sy);
+    let (dx, dy) = (b.0 / sx - ax, b.1 / sy - ay);
+    let len2 = dx * dx + dy * dy;
+    let s = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let (qx, qy) = (ax + s * dx, ay + s * dy);
+    let d = ((px - qx).powi(2) + (py - qy).powi(2)).sqrt();
+    (s, (qx, qy), d)
 }
 
 #[cfg(test)]

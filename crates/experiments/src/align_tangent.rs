@@ -11,7 +11,7 @@
 //!   the trajectory; since `Q` minimises the distance, `d|P - Q| = -(P - Q)·dQ / |P - Q|`
 //!   with `dQ` interpolated on `Q`'s segment.
 
-use crate::align::{AlignError, Alignment};
+use crate::align::{project_on_segment, AlignError, Alignment};
 use crate::data::{Dataset, Kind};
 use crate::sim::TracePoint;
 use sedof_core::scenario::Scenario;
@@ -118,13 +118,7 @@ fn nearest(curve: &[(f64, f64)], dcurve: &[(f64, f64)], p: (f64, f64), sx: f64, 
     let (px, py) = (p.0 / sx, p.1 / sy);
     let mut best = (curve[0].1, f64::INFINITY, 0.0);
     for (w, dw) in curve.windows(2).zip(dcurve.windows(2)) {
-        let (ax, ay) = (w[0].0 / sx, w[0].1 / sy);
-        let (bx, by) = (w[1].0 / sx, w[1].1 / sy);
-        let (dx, dy) = (bx - ax, by - ay);
-        let len2 = dx * dx + dy * dy;
-        let s = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let (qx, qy) = (ax + s * dx, ay + s * dy);
-        let d = ((px - qx).powi(2) + (py - qy).powi(2)).sqrt();
+        let (s, (qx, qy), d) = project_on_segment(w[0], w[1], p, sx, sy);
         if d < best.1 {
             // dQ on the segment at the same s (the envelope theorem covers the interior
             // optimum; at an end the end point moves).

@@ -100,19 +100,17 @@ fn jacobian_mismatch(p: &Prepared, step: f64) -> f64 {
     worst.iter().zip(&big).fold(0.0, |m, (w, b)| m.max(w / b))
 }
 
+/// The parameters of the concentric fit in docs/experiments.md.
+const CONCENTRIC: [&str; 5] =
+    ["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "activation_dynamics.tau_act", "muscle.serial.stiffness"];
+
 #[test]
 fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits() {
     let Some(d) = data_dir() else { return };
     let concentric = prepare(
         "scenarios/guenther2007",
         records(&d, "concentric", &[]),
-        &[
-            "muscle.f_ae_max",
-            "muscle.d_pde_max",
-            "muscle.r_pde",
-            "activation_dynamics.tau_act",
-            "muscle.serial.stiffness",
-        ],
+        &CONCENTRIC,
         &["muscle.r_pde=0.001:0.5"],
         true,
     );
@@ -170,13 +168,7 @@ fn a_shipped_fit_gives_the_same_values_with_both_gradients() {
     let p = prepare(
         "scenarios/guenther2007",
         records(&d, "concentric", &[]),
-        &[
-            "muscle.f_ae_max",
-            "muscle.d_pde_max",
-            "muscle.r_pde",
-            "activation_dynamics.tau_act",
-            "muscle.serial.stiffness",
-        ],
+        &CONCENTRIC,
         &["muscle.r_pde=0.001:0.5"],
         false,
     );
