@@ -252,11 +252,10 @@ impl Model<'_> {
         self.control.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
     }
 
-    /// Residuals per parameter set per case, simulated on the pool.
-    fn per_case(&self, xs: &[Vec<f64>]) -> Vec<Vec<Result<Vec<f64>, String>>> {
-        let n = self.cases.len();
-        let jobs = xs.len() * n;
-        let slots: Vec<Mutex<Option<CaseResiduals>>> = (0..jobs).map(|_| Mutex::new(None)).collect();
+    /// Runs `job(k)` for `k` in `0..jobs` on the pool (each worker takes the next index),
+    /// in index order; a job started after a cancel request gives "interrupted" instead.
+    fn on_pool<T: Send>(&self, jobs: usize, job: impl Fn(usize) -> Result<T, String> + Sync) -> Vec<Result<T, String>> {
+        let slots: Vec<Mutex<Option<Result<T, String>>>> = (0..jobs).map(|_| Mutex::new(None)).collect();
         let next = AtomicUsize::new(0);
         std::thread::scope(|s| {
             for _ in 0..self.threads.clamp(1, jobs.max(1)) {
@@ -265,11 +264,7 @@ impl Model<'_> {
                     if k >= jobs {
                         break;
                     }
-                    let r = if self.cancelled() {
-                        Err("interrupted".to_string())
-                    } else {
-                        case_residuals(&self.cases[k % n], self.params, &xs[k / n], &self.control)
-                    };
+                    let r = if self.cancelled() { Err("interrupted".to_string()) } else { job(k) };
                     *slots[k].lock().expect("no panics while holding") = Some(r);
                     if let Some(p) = self.progress {
                         p(Progress::Simulation);
@@ -277,7 +272,15 @@ impl Model<'_> {
                 });
             }
         });
-        let mut flat = slots.into_iter().map(|m| m.into_inner().expect("not poisoned").expect("filled"));
+        slots.into_iter().map(|m| m.into_inner().expect("not poisoned").expect("filled")).collect()
+    }
+
+    /// Residuals per parameter set per case, simulated on the pool.
+    fn per_case(&self, xs: &[Vec<f64>]) -> Vec<Vec<Result<Vec<f64>, String>>> {
+        let n = self.cases.len();
+        let flat: Vec<CaseResiduals> =
+            self.on_pool(xs.len() * n, |k| case_residuals(&self.cases[k % n], self.params, &xs[k / n], &self.control));
+        let mut flat = flat.into_iter();
         (0..xs.len()).map(|_| (0..n).map(|_| flat.next().expect("jobs")).collect()).collect()
     }
 
@@ -298,35 +301,16 @@ impl Model<'_> {
 
     /// The Jacobian by forward sensitivities: one augmented run per record, on the pool.
     fn sensitivity_jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
-        let n = self.cases.len();
         let paths: Vec<&str> = self.params.iter().map(|q| q.path.as_str()).collect();
-        let slots: Vec<Mutex<Option<CaseJacobian>>> = (0..n).map(|_| Mutex::new(None)).collect();
-        let next = AtomicUsize::new(0);
-        std::thread::scope(|s| {
-            for _ in 0..self.threads.clamp(1, n.max(1)) {
-                s.spawn(|| loop {
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    if k >= n {
-                        break;
-                    }
-                    let c = &self.cases[k];
-                    let r = if self.cancelled() {
-                        Err("interrupted".to_string())
-                    } else {
-                        with_params(&c.scenario, self.params, p)
-                            .and_then(|v| case_jacobian(&v, c.lift_off, &c.data, &paths, &self.control))
-                    };
-                    *slots[k].lock().expect("no panics while holding") = Some(r);
-                    if let Some(p) = self.progress {
-                        p(Progress::Simulation);
-                    }
-                });
-            }
+        let results: Vec<CaseJacobian> = self.on_pool(self.cases.len(), |k| {
+            let c = &self.cases[k];
+            with_params(&c.scenario, self.params, p)
+                .and_then(|v| case_jacobian(&v, c.lift_off, &c.data, &paths, &self.control))
         });
         let np = p.len();
         let mut row = 0;
-        for (slot, scale) in slots.into_iter().zip(&self.scales) {
-            let Ok(rows) = slot.into_inner().expect("not poisoned").expect("filled") else {
+        for (result, scale) in results.into_iter().zip(&self.scales) {
+            let Ok(rows) = result else {
                 return false;
             };
             for r in rows {
