@@ -12,6 +12,7 @@
 mod damping;
 mod eccentric;
 mod force_length;
+mod linear_spring;
 mod parallel;
 mod serial;
 mod table;

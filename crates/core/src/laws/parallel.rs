@@ -13,8 +13,8 @@
 //!   forces strictly increasing (the rule of the SE table); beyond the last point the last
 //!   slope continues.
 
-use super::table_spring;
 use super::Table;
+use super::{linear_spring, table_spring};
 use std::fmt::Debug;
 use std::sync::Arc;
 
@@ -42,18 +42,13 @@ pub struct LinearParallel {
 
 impl ParallelElastic for LinearParallel {
     fn force(&self, l: f64) -> f64 {
-        self.stiffness * (l - self.slack_length).max(0.0)
+        linear_spring::force(self.slack_length, self.stiffness, l)
     }
     fn stiffness(&self, l: f64) -> f64 {
-        if l > self.slack_length {
-            self.stiffness
-        } else {
-            0.0
-        }
+        linear_spring::stiffness(self.slack_length, self.stiffness, l)
     }
     fn energy(&self, l: f64) -> f64 {
-        let u = (l - self.slack_length).max(0.0);
-        0.5 * self.stiffness * u * u
+        linear_spring::energy(self.slack_length, self.stiffness, l)
     }
     fn slack_length(&self) -> f64 {
         self.slack_length
