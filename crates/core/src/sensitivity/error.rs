@@ -14,16 +14,6 @@ pub enum SensitivityError {
         /// Why not, and what is supported instead.
         reason: String,
     },
-    /// The scenario uses something the differentiated model does not cover.
-    #[error("{field} = {value}: {rule}")]
-    Scenario {
-        /// The scenario field.
-        field: String,
-        /// Its value.
-        value: String,
-        /// The rule for runs with sensitivities.
-        rule: String,
-    },
     /// The problem cannot be set up (e.g. no initial equilibrium).
     #[error(transparent)]
     Setup(#[from] SetupError),

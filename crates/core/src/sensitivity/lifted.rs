@@ -12,10 +12,10 @@
 use super::params::Field;
 use super::real::Real;
 use crate::laws::{ForceLength, ForceLengthLaw, ParallelElastic, ParallelLaw, SerialElastic, SerialLaw};
-use crate::model::activation::{ActivationDynamics, Drive, Hatze};
+use crate::model::activation::{ActivationDynamics, Drive};
 use crate::model::Closure;
 use crate::problem::{Mechanics, Phase, Problem};
-use crate::scenario::Protocol;
+use crate::scenario::{Protocol, Scenario};
 
 /// Force-length law over `R`.
 #[derive(Debug, Clone, Copy)]
@@ -47,7 +47,27 @@ pub(crate) enum Pee<'a, R> {
 pub(crate) enum Act<R> {
     Prescribed,
     FirstOrder { tau_act: R, tau_deact: R, q_min: R },
-    Hatze(Hatze),
+    Hatze(HatzeR<R>),
+}
+
+/// Hatze's calcium model over `R` (the fields of `model::activation::Hatze`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HatzeR<R> {
+    pub m: R,
+    pub c: R,
+    pub eta: R,
+    pub k: R,
+    pub q0: R,
+    pub nu: R,
+    pub l_opt: R,
+}
+
+/// The closure over `R`: Eq. (C.1) with its optional serial damper
+/// `(d_SE,max, R_SE)` or eccentric branch `(F_e, S_e, d_floor)`, or the gearing ratio.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Cl<R> {
+    Equilibrium { sde: Option<(R, R)>, ecc: Option<(R, R, R)> },
+    Gearing { kappa: R },
 }
 
 /// Every scalar the right-hand side reads, over `R`.
@@ -60,6 +80,7 @@ pub(crate) struct Lifted<'a, R> {
     pub serial: Se<'a, R>,
     pub pee: Option<Pee<'a, R>>,
     pub act: Act<R>,
+    pub closure: Cl<R>,
     /// `c_h0 · l_M,max` (Eqs. 15, 22): the maintenance heat rate per newton of `F_M,0`.
     pub h0: R,
     pub length: R,
@@ -75,13 +96,11 @@ pub(crate) struct Lifted<'a, R> {
 
 impl<'a, R: Real> Lifted<'a, R> {
     /// The problem's parameters with `tangent(field)` as their derivative lanes.
-    pub fn new(
-        p: &'a Problem,
-        protocol: &'a Protocol,
-        l_se0: Option<f64>,
-        tangent: &dyn Fn(Field) -> Vec<f64>,
-    ) -> Self {
+    pub fn new(p: &'a Problem, sc: &'a Scenario, tangent: &dyn Fn(Field) -> Vec<f64>) -> Self {
         let m = &p.muscle;
+        let protocol = sc.protocol();
+        let l_se0 = sc.initial().l_se;
+        let hatze_l_opt_given = sc.resolved().pointer("/activation_dynamics/l_opt").is_some();
         let v = |x: f64, f: Field| R::lift(x, &tangent(f));
         let f_ae_max = v(m.f_ae_max, Field::FAeMax);
         let d_max = v(m.pde.d_max, Field::DPdeMax);
@@ -130,22 +149,66 @@ impl<'a, R: Real> Lifted<'a, R> {
                     q_min: v(*q_min, Field::QMin),
                 }
             }
-            Drive::Excited { dynamics: ActivationDynamics::Hatze(h), .. } => Act::Hatze(*h),
+            Drive::Excited { dynamics: ActivationDynamics::Hatze(h), .. } => Act::Hatze(HatzeR {
+                m: v(h.m, Field::HatzeM),
+                c: v(h.c, Field::HatzeC),
+                eta: v(h.eta, Field::HatzeEta),
+                k: v(h.k, Field::HatzeK),
+                q0: v(h.q0, Field::HatzeQ0),
+                nu: v(h.nu, Field::HatzeNu),
+                // Without its own `l_opt` the model takes the bell curve's (scenario check),
+                // so it moves with `muscle.force_length.l_opt` too.
+                l_opt: match (&m.force_length, hatze_l_opt_given) {
+                    (ForceLengthLaw::Bell(_), false) => {
+                        let lanes: Vec<f64> = tangent(Field::HatzeLOpt)
+                            .iter()
+                            .zip(tangent(Field::BellLOpt))
+                            .map(|(a, b)| a + b)
+                            .collect();
+                        R::lift(h.l_opt, &lanes)
+                    }
+                    _ => v(h.l_opt, Field::HatzeLOpt),
+                },
+            }),
+        };
+        let closure = match m.closure {
+            Closure::Equilibrium => Cl::Equilibrium {
+                sde: m.serial_damping.map(|d| (v(d.d_max, Field::SdeDMax), v(d.r, Field::SdeR))),
+                ecc: m.eccentric.map(|e| {
+                    // The scenario gives the floor relative to D_PDE,max: d_floor = rel · D_PDE,max.
+                    let rel = e.floor / m.pde.d_max;
+                    let lanes: Vec<f64> = tangent(Field::EccFloor)
+                        .iter()
+                        .zip(tangent(Field::DPdeMax))
+                        .map(|(a, b)| a * m.pde.d_max + b * rel)
+                        .collect();
+                    (
+                        v(e.force_ratio, Field::EccForceRatio),
+                        v(e.slope_ratio, Field::EccSlopeRatio),
+                        R::lift(e.floor, &lanes),
+                    )
+                }),
+            },
+            Closure::Gearing { kappa } => Cl::Gearing { kappa: v(kappa, Field::Kappa) },
         };
         // Eq. (15) as `HillParams::v_max` computes it, with F_M,0 = F_AE,max.
-        let kappa = m.closure.hill_kappa();
-        let a = r / (r.rsub(1.0) * (1.0 - kappa)) * f_ae_max + f_ae_max * (kappa / (1.0 - kappa));
-        let b = f_ae_max / (d_max * r.rsub(1.0) * (1.0 - kappa));
+        let kappa = match closure {
+            Cl::Gearing { kappa } => kappa,
+            Cl::Equilibrium { .. } => R::cst(0.0),
+        };
+        let a = r / (r.rsub(1.0) * kappa.rsub(1.0)) * f_ae_max + kappa / kappa.rsub(1.0) * f_ae_max;
+        let b = f_ae_max / (d_max * r.rsub(1.0) * kappa.rsub(1.0));
         let v_max = b / a * f_ae_max;
+        // `default_c_h0`: A_rel² from the curvature parameter (Eqs. 23-25).
         let c_h0 = match m.c_h0 {
             Some(c) => v(c, Field::CH0),
-            None => match m.closure {
-                Closure::Gearing { kappa } if kappa > 0.0 => R::cst(p.c_h0),
-                _ => {
-                    let a_rel = r / r.rsub(1.0);
-                    a_rel * a_rel
-                }
-            },
+            None => {
+                let a_rel = match m.closure {
+                    Closure::Gearing { kappa: k } if k > 0.0 => kappa / kappa.rsub(1.0),
+                    _ => r / r.rsub(1.0),
+                };
+                a_rel * a_rel
+            }
         };
         let (length, velocity, force, mass, gravity, release) = match *protocol {
             Protocol::Isometric { length } | Protocol::LengthSteps { length, .. } => (length, 0.0, 0.0, 0.0, 0.0, 0.0),
@@ -162,6 +225,7 @@ impl<'a, R: Real> Lifted<'a, R> {
             serial,
             pee,
             act,
+            closure,
             h0: c_h0 * v_max,
             length: v(length, Field::Length),
             velocity: v(velocity, Field::Velocity),
@@ -240,12 +304,12 @@ impl<'a, R: Real> Lifted<'a, R> {
             Act::Prescribed | Act::FirstOrder { .. } => state,
             Act::Hatze(h) => {
                 let x = l_ae / h.l_opt;
-                if x.re() >= h.k || x.re() <= 0.0 {
-                    return R::cst(if l_ae.re() <= 0.0 { h.q0 } else { 1.0 });
+                if x.re() >= h.k.re() || x.re() <= 0.0 {
+                    return if l_ae.re() <= 0.0 { h.q0 } else { R::cst(1.0) };
                 }
                 // c · eta · (k - 1) / (k - x) · x, in the order of `Hatze::rho`.
-                let rho = R::cst(h.c * h.eta * (h.k - 1.0)) / x.rsub(h.k) * x;
-                let p = (rho * state.max(R::cst(0.0))).powf(R::cst(h.nu));
+                let rho = h.c * h.eta * (h.k - 1.0) / (h.k - x) * x;
+                let p = (rho * state.max(R::cst(0.0))).powf(h.nu);
                 (p + h.q0) / (p + 1.0)
             }
         }
@@ -261,6 +325,61 @@ impl<'a, R: Real> Lifted<'a, R> {
             }
             Act::Hatze(h) => (R::cst(u) - state) * h.m,
         }
+    }
+
+    /// `d d_PDE / dF` (the constant slope of Eq. 4), as `ParallelDamper::slope`.
+    #[inline(always)]
+    pub fn pde_slope(&self) -> R {
+        self.d_max * self.r.rsub(1.0) / self.f_ae_max
+    }
+
+    /// The serial damper's coefficient `d_SE(F_AE)` (`SerialDamper::coefficient`).
+    #[inline(always)]
+    pub fn d_se(&self, (d_max, r): (R, R), f_ae: R) -> R {
+        d_max * (r.rsub(1.0) * f_ae / self.f_ae_max + r)
+    }
+
+    /// `(dl_AE/dt, damping)` of the AE-PDE branch carrying `g` at isometric force `f0`:
+    /// Eq. (4) while `g <= f0`, the bounded eccentric law above
+    /// (`EccentricDamping::ae_velocity`).
+    #[inline(always)]
+    pub fn ae_velocity(&self, (force_ratio, slope_ratio, floor): (R, R, R), g: R, f0: R) -> (R, R) {
+        let z = R::cst(0.0);
+        if g.re() > f0.re() {
+            let span = (force_ratio - 1.0) * f0;
+            let d =
+                if (g - f0).re() < span.re() { slope_ratio * self.d_pde(f0) * ((g - f0) / span).rsub(1.0) } else { z };
+            let d = d.max(floor);
+            ((g - f0) / d, d)
+        } else {
+            let d = self.d_pde(g.max(z));
+            ((g - f0) / d, d)
+        }
+    }
+
+    /// Eq. (11): `dl_M/dt` at the AE-PDE force `g` (`HillParams::velocity`).
+    #[inline(always)]
+    pub fn hill_velocity(&self, kappa: R, g: R, f_m0: R) -> R {
+        (g - f_m0) / (kappa.rsub(1.0) * self.d_pde(g) + kappa * self.d_pde(f_m0))
+    }
+
+    /// Eq. (9) solved for the force at `dl_M/dt = v` (`HillParams::force`); NaN at and
+    /// beyond the lengthening asymptote.
+    #[inline(always)]
+    pub fn hill_force(&self, kappa: R, v: R, f_m0: R) -> R {
+        let slope = self.d_max * self.r.rsub(1.0) / self.f_ae_max;
+        let offset = self.d_max * self.r;
+        let denominator = (v * kappa.rsub(1.0) * slope).rsub(1.0);
+        if denominator.re() <= 0.0 {
+            return R::cst(f64::NAN);
+        }
+        (f_m0 + v * kappa.rsub(1.0) * offset + v * kappa * self.d_pde(f_m0)) / denominator
+    }
+
+    /// Eq. (6): `F_AE = F_M,0 + d_PDE(F_M,0) · kappa · dl_M/dt` (`HillParams::f_ae`).
+    #[inline(always)]
+    pub fn hill_f_ae(&self, kappa: R, v: R, f_m0: R) -> R {
+        f_m0 + self.d_pde(f_m0) * kappa * v
     }
 
     /// The outer-end mechanics of a phase over `R`.

@@ -43,10 +43,23 @@ pub enum Field {
     Gravity,
     Release,
     InitialLSe,
+    Kappa,
+    SdeDMax,
+    SdeR,
+    EccForceRatio,
+    EccSlopeRatio,
+    EccFloor,
+    HatzeM,
+    HatzeC,
+    HatzeEta,
+    HatzeK,
+    HatzeQ0,
+    HatzeNu,
+    HatzeLOpt,
 }
 
 /// Number of [`Field`]s.
-pub const FIELDS: usize = 29;
+pub const FIELDS: usize = 42;
 
 /// One sensitivity direction: the weights of the fields it moves (usually one field with
 /// weight 1).
@@ -117,17 +130,30 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
                 ))
             }
         },
-        ("muscle", "closure.kappa") if matches!(m.closure, Closure::Gearing { .. }) => {
-            return Err(unsupported(path, "the gearing closure (Eqs. 6-11) is not differentiated"))
-        }
+        ("muscle", "closure.kappa") if matches!(m.closure, Closure::Gearing { .. }) => Field::Kappa,
+        ("muscle", "serial_damping.d_se_max") if m.serial_damping.is_some() => Field::SdeDMax,
+        ("muscle", "serial_damping.r_se") if m.serial_damping.is_some() => Field::SdeR,
+        ("muscle", "eccentric.force_ratio") if m.eccentric.is_some() => Field::EccForceRatio,
+        ("muscle", "eccentric.slope_ratio") if m.eccentric.is_some() => Field::EccSlopeRatio,
+        ("muscle", "eccentric.damping_floor") if m.eccentric.is_some() => Field::EccFloor,
         ("activation_dynamics", r) => match (scenario.drive(), r) {
             (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "tau_act") => Field::TauAct,
             (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "tau_deact") => Field::TauDeact,
             (Drive::Excited { dynamics: ActivationDynamics::FirstOrder { .. }, .. }, "q_min") => Field::QMin,
+            (Drive::Excited { dynamics: ActivationDynamics::Hatze(_), .. }, r) => match r {
+                "m" => Field::HatzeM,
+                "c" => Field::HatzeC,
+                "eta" => Field::HatzeEta,
+                "k" => Field::HatzeK,
+                "q0" => Field::HatzeQ0,
+                "nu" => Field::HatzeNu,
+                "l_opt" => Field::HatzeLOpt,
+                _ => return Err(unsupported(path, "parameters of hatze dynamics: m, c, eta, k, q0, nu, l_opt")),
+            },
             _ => {
                 return Err(unsupported(
                     path,
-                    "supported activation parameters: tau_act, tau_deact and q_min of first_order dynamics",
+                    "supported activation parameters: tau_act, tau_deact and q_min of first_order dynamics; m, c, eta, k, q0, nu and l_opt of hatze dynamics",
                 ))
             }
         },
@@ -149,7 +175,7 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
         _ => {
             return Err(unsupported(
                 path,
-                "not a differentiable parameter (supported: muscle.f_ae_max, d_pde_max, r_pde, c_h0, the parameters of the built-in serial, force-length and parallel laws, first-order activation dynamics, protocol.length/velocity/force/mass/gravity/release, initial.l_se)",
+                "not a differentiable parameter (supported: muscle.f_ae_max, d_pde_max, r_pde, c_h0, closure.kappa, serial_damping.d_se_max and r_se, eccentric.force_ratio, slope_ratio and damping_floor, the parameters of the built-in serial, force-length and parallel laws and of the activation dynamics, protocol.length/velocity/force/mass/gravity/release, initial.l_se)",
             ))
         }
     };

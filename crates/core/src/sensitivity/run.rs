@@ -24,9 +24,8 @@ use super::rhs::{derivative, snapshot, Snap};
 use crate::integrate::Control;
 use crate::laws::SerialElastic;
 use crate::model::activation::{ActivationDynamics, Drive};
-use crate::model::Closure;
 use crate::problem::{Phase, Problem, MAX_STATES};
-use crate::scenario::{grid_count, Method, Protocol, Scenario};
+use crate::scenario::{grid_count, Protocol, Scenario};
 use std::sync::atomic::Ordering;
 
 /// Runs `scenario` with the derivatives of every column of [`COLUMNS`] with respect to
@@ -89,42 +88,8 @@ pub fn run_with(
     })
 }
 
-fn scenario_error(field: &str, value: &str, rule: &str) -> SensitivityError {
-    SensitivityError::Scenario { field: field.into(), value: value.into(), rule: rule.into() }
-}
-
 /// What the differentiated model covers; everything else is refused up front.
 fn check_supported(sc: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityError> {
-    let method = sc.solver().method;
-    if !matches!(method, Method::Auto | Method::Dopri5) {
-        return Err(scenario_error(
-            "solver.method",
-            &format!("{:?}", method.name()),
-            "runs with sensitivities integrate state and sensitivities with dopri5: use \"auto\" or \"dopri5\" (the implicit methods and tsit45 have no sensitivity support)",
-        ));
-    }
-    let m = sc.muscle();
-    if let Closure::Gearing { kappa } = m.closure {
-        return Err(scenario_error(
-            "muscle.closure.kappa",
-            &kappa.to_string(),
-            "sensitivities cover the equilibrium closure (Eq. C.1) only, not the gearing closure (Eqs. 6-11)",
-        ));
-    }
-    if m.serial_damping.is_some() {
-        return Err(scenario_error(
-            "muscle.serial_damping",
-            "(set)",
-            "sensitivities cover muscles without serial damping",
-        ));
-    }
-    if m.eccentric.is_some() {
-        return Err(scenario_error(
-            "muscle.eccentric",
-            "(set)",
-            "sensitivities cover Eq. (4) on both sides, without the eccentric branch",
-        ));
-    }
     let moves_release = dirs.iter().any(|d| d.weights.iter().any(|(f, w)| *f == Field::Release && *w != 0.0));
     if moves_release {
         let (Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. }) = *sc.protocol() else {
@@ -207,7 +172,7 @@ fn run_k<const K: usize>(
         v
     };
     let protocol = sc.protocol();
-    let lp = Lifted::<Dual<K>>::new(p, protocol, sc.initial().l_se, &lanes);
+    let lp = Lifted::<Dual<K>>::new(p, sc, &lanes);
     let rate = p.output_rate();
     let mut r = Runner {
         p,
@@ -318,7 +283,7 @@ fn initial_state<const K: usize>(
         };
         let gp = g(lp, Dual::cst(l_se0), l_m, act);
         let zero = |_: Field| vec![0.0; K];
-        let lz = Lifted::<Dual<K>>::new(p, sc.protocol(), sc.initial().l_se, &zero);
+        let lz = Lifted::<Dual<K>>::new(p, sc, &zero);
         let gl = g(&lz, Dual::new(l_se0, [1.0; K]), Dual::cst(l_m0), act.map(|a| Dual::cst(a.re))).eps[0];
         let mut eps = [0.0; K];
         for (k, e) in eps.iter_mut().enumerate() {
@@ -378,9 +343,21 @@ impl<const K: usize> Runner<'_, K> {
         out[ln.w_ae] = shifted[lo.w_ae];
         out[ln.q_pde] = shifted[lo.q_pde];
         out[ln.q_h0] = shifted[lo.q_h0];
+        if let (Some(a), Some(b)) = (lo.q_sde, ln.q_sde) {
+            out[b] = shifted[a];
+        }
+        if let (Some(a), Some(b)) = (lo.w_se, ln.w_se) {
+            out[b] = shifted[a];
+        }
         match self.lp.mechanics(new) {
             super::lifted::Mech::Kinematic { l0, .. } => out[ln.l_se.expect("kinematic")] = s.l_se + (l0 - s.l_m),
-            super::lifted::Mech::ForceClamp { .. } => out[ln.l_ae.expect("clamp")] = s.l_ae,
+            super::lifted::Mech::ForceClamp { .. } => {
+                out[ln.l_ae.expect("clamp")] = s.l_ae;
+                // A damped or geared SE keeps its length through the force step.
+                if let Some(i) = ln.l_se {
+                    out[i] = s.l_se;
+                }
+            }
             super::lifted::Mech::Inertial { .. } => {
                 out[ln.l_m.expect("inertial")] = s.l_m;
                 out[ln.v_m.expect("inertial")] = s.v_m;

@@ -26,12 +26,29 @@ fn f64_instantiation_reproduces_the_integrated_rhs_bit_for_bit() {
         "passive-stretch-pee",
         "scenarios/guenther2007/concentric-400.json",
         "scenarios/guenther2007/isometric-091.json",
+        "gearing-median-piglet",
+        "quick-release-serial-damping",
+        "eccentric-stretch",
+        "quick-release-ringing",
+        "se-loading-unloading",
     ];
-    for name in names {
-        let sc = shipped(name);
+    let extra = [
+        // The gearing closure through a release and a clamp, with a PEE; the serial
+        // damper in a force clamp; the eccentric branch with a PEE.
+        ("quick-release", GEARING),
+        ("isotonic-clamp", GEARING),
+        ("passive-stretch-pee", GEARING),
+        ("isotonic-clamp", r#"muscle.serial_damping={"d_se_max":800,"r_se":0.1}"#),
+        ("passive-stretch-pee", r#"muscle.eccentric={"force_ratio":1.6}"#),
+    ];
+    let scenarios = names
+        .iter()
+        .map(|n| (n.to_string(), shipped(n)))
+        .chain(extra.iter().map(|(n, set)| (format!("{n} with {set}"), shipped(n).with_sets(&[set]).unwrap())));
+    for (name, sc) in scenarios {
         let p = Problem::new(&sc).unwrap();
         let zero = |_: Field| Vec::new();
-        let lp = Lifted::<f64>::new(&p, sc.protocol(), sc.initial().l_se, &zero);
+        let lp = Lifted::<f64>::new(&p, &sc, &zero);
         let (ph0, y0) = p.initial();
         let mut phases = vec![(ph0, y0.to_vec())];
         let mut out = Vec::new();
@@ -60,8 +77,10 @@ fn f64_instantiation_reproduces_the_integrated_rhs_bit_for_bit() {
                 assert_eq!(bits(&dy), bits(&dg), "{name} at t = {t}: {dy:?} vs {dg:?}");
                 let f = p.snapshot(ph, t, &y);
                 assert_eq!(
-                    [f.f_m, f.v_m, f.l_ae, f.f_pde, f.d_pde, f.q].map(f64::to_bits),
-                    [s.f_m, s.v_m, s.l_ae, s.f_pde, s.d_pde, s.q].map(f64::to_bits),
+                    [f.f_m, f.v_m, f.l_ae, f.f_pde, f.d_pde, f.q, f.f_ae, f.f_se, f.v_se, f.d_se, f.f_pee]
+                        .map(f64::to_bits),
+                    [s.f_m, s.v_m, s.l_ae, s.f_pde, s.d_pde, s.q, s.f_ae, s.f_se, s.v_se, s.d_se, s.f_pee]
+                        .map(f64::to_bits),
                     "{name}"
                 );
                 checked += 1;
@@ -70,6 +89,8 @@ fn f64_instantiation_reproduces_the_integrated_rhs_bit_for_bit() {
         assert!(checked >= 5, "{name}: {checked} states");
     }
 }
+
+const GEARING: &str = r#"muscle.closure={"type":"gearing","kappa":0.2}"#;
 
 /// Tight tolerances, so that both the sensitivities and the differences are accurate.
 fn tight(sc: &Scenario) -> Scenario {
@@ -95,9 +116,16 @@ fn column_of_run(sc: &Scenario, col: &str) -> Vec<f64> {
 /// Max-norm error of the sensitivity against central differences, relative to the
 /// largest entry of the difference.
 fn check_against_differences(sc: &Scenario, paths: &[&str], cols: &[&str], h_rel: f64, tol: f64) {
+    check_with_defaults(sc, paths, &[], cols, h_rel, tol);
+}
+
+/// [`check_against_differences`] where some paths are absent from the scenario (their
+/// checked value is a default, given in `defaults`).
+fn check_with_defaults(sc: &Scenario, paths: &[&str], defaults: &[(&str, f64)], cols: &[&str], h_rel: f64, tol: f64) {
     let sens = run(sc, paths, &Control::default()).unwrap();
     for (k, path) in paths.iter().enumerate() {
-        let v0 = sc.resolved().pointer(&format!("/{}", path.replace('.', "/"))).unwrap().as_f64().unwrap();
+        let given = sc.resolved().pointer(&format!("/{}", path.replace('.', "/"))).and_then(|v| v.as_f64());
+        let v0 = given.or_else(|| defaults.iter().find(|(p, _)| p == path).map(|(_, v)| *v)).unwrap();
         let h = h_rel * v0.abs();
         let up = sc.with(path, v0 + h).unwrap();
         let down = sc.with(path, v0 - h).unwrap();
@@ -120,7 +148,16 @@ fn check_against_differences(sc: &Scenario, paths: &[&str], cols: &[&str], h_rel
             let big = fd.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
             let err = fd.iter().zip(&s).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
             assert!(big > 0.0, "d {col} / d {path} vanishes");
-            assert!(err <= tol * big, "d {col} / d {path}: error {err:e} vs largest {big:e}");
+            let worst = fd
+                .iter()
+                .zip(&s)
+                .enumerate()
+                .max_by(|a, b| (a.1 .0 - a.1 .1).abs().total_cmp(&(b.1 .0 - b.1 .1).abs()))
+                .map(|(i, (x, y))| (sens.t[i], *x, *y));
+            assert!(
+                err <= tol * big,
+                "d {col} / d {path}: error {err:e} vs largest {big:e} (worst at t, fd, sens: {worst:?})"
+            );
         }
     }
 }
@@ -164,18 +201,104 @@ fn derivatives_of_releases_and_clamps_match_central_differences() {
 }
 
 #[test]
-fn unsupported_paths_and_methods_are_named() {
+fn unsupported_paths_are_named() {
     let sc = shipped("quick-release");
     let e = run(&sc, &["muscle.closure.kappa"], &Control::default()).unwrap_err().to_string();
-    assert!(e.contains("muscle.closure.kappa"), "{e}");
+    assert!(e.starts_with("sensitivity with respect to muscle.closure.kappa: not a differentiable parameter"), "{e}");
     let e = run(&sc, &["output.rate"], &Control::default()).unwrap_err().to_string();
     assert!(e.starts_with("sensitivity with respect to output.rate: not a differentiable parameter"), "{e}");
+    let e = run(&sc, &["muscle.serial_damping.d_se_max"], &Control::default()).unwrap_err().to_string();
+    assert!(e.contains("muscle.serial_damping.d_se_max: not a differentiable parameter"), "{e}");
+    let hatze = shipped("isometric-tetanus-hatze");
+    let e = run(&hatze, &["activation_dynamics.tau_act"], &Control::default()).unwrap_err().to_string();
+    assert!(e.contains("parameters of hatze dynamics: m, c, eta, k, q0, nu, l_opt"), "{e}");
+}
+
+/// The sensitivity run integrates with its own dopri5 whatever `solver.method` says: the
+/// same derivatives under `bdf` as under `auto`.
+#[test]
+fn solver_method_does_not_change_the_derivatives() {
+    let sc = shipped("quick-release");
     let bdf = sc.with("solver.method", "bdf").unwrap();
-    let e = run(&bdf, &["muscle.f_ae_max"], &Control::default()).unwrap_err().to_string();
-    assert!(e.starts_with("solver.method = \"bdf\": runs with sensitivities integrate"), "{e}");
-    let gear = shipped("gearing-median-piglet");
-    let e = run(&gear, &["muscle.f_ae_max"], &Control::default()).unwrap_err().to_string();
-    assert!(e.contains("muscle.closure.kappa = ") && e.contains("gearing closure"), "{e}");
+    let (a, b) = (
+        run(&sc, &["muscle.f_ae_max"], &Control::default()).unwrap(),
+        run(&bdf, &["muscle.f_ae_max"], &Control::default()).unwrap(),
+    );
+    assert_eq!(a.derivatives, b.derivatives);
+    assert!(a.derivatives.iter().any(|d| *d != 0.0));
+}
+
+/// The gearing closure (Eqs. 6-11): an isovelocity ramp, a quick release against a mass
+/// and an isotonic clamp (where `dl_M/dt` comes from Eq. 11 and the SE keeps its length
+/// through the clamp).
+#[test]
+fn gearing_derivatives_match_central_differences() {
+    let sc = tight(&shipped("gearing-median-piglet"));
+    let paths = ["muscle.closure.kappa", "muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde"];
+    check_against_differences(&sc, &paths, &["f_m", "q_pde"], 1e-5, 1e-5);
+    // Under kinematic gearing `dl_SE/dt = kappa · dl_M/dt` involves no Hill parameter.
+    check_against_differences(&sc, &["muscle.closure.kappa", "protocol.velocity"], &["l_se"], 1e-5, 1e-5);
+    let sc = tight(&shipped("quick-release").with_sets(&[GEARING]).unwrap());
+    check_against_differences(&sc, &["muscle.closure.kappa", "protocol.mass"], &["f_m", "v_m"], 1e-5, 1e-5);
+    // The force falls with a time constant of about m / D_PDE = 0.5 ms after the release:
+    // the differences need a finer step there (at 1e-5 · t_R their error is 1.2e-5).
+    check_against_differences(&sc, &["protocol.release"], &["f_m", "v_m"], 1e-6, 1e-5);
+    let sc = tight(&shipped("isotonic-clamp").with_sets(&[GEARING]).unwrap());
+    check_against_differences(&sc, &["muscle.closure.kappa", "protocol.force"], &["v_m", "l_se"], 1e-5, 1e-5);
+}
+
+/// The serial damper's quadratic (against a mass, and in a clamp) and the eccentric
+/// branch (a stretch of the active muscle, whose floor is relative to `D_PDE,max`).
+#[test]
+fn serial_damping_and_eccentric_derivatives_match_central_differences() {
+    // At full activation on the plateau `d_SE(F_AE) = d_SE,max` whatever `R_SE`: half activation.
+    let sc = tight(&shipped("quick-release-serial-damping").with_sets(&["activation=0.5"]).unwrap());
+    let paths = ["muscle.serial_damping.d_se_max", "muscle.serial_damping.r_se", "muscle.f_ae_max", "muscle.r_pde"];
+    check_against_differences(&sc, &paths, &["f_m", "v_m"], 1e-5, 1e-5);
+    let sc =
+        tight(&shipped("isotonic-clamp").with_sets(&[r#"muscle.serial_damping={"d_se_max":800,"r_se":0.1}"#]).unwrap());
+    check_against_differences(&sc, &["muscle.serial_damping.d_se_max", "protocol.force"], &["v_m", "l_se"], 1e-5, 1e-5);
+    // A floor of 100 N·s/m, which the stretch at 0.3 m/s reaches (the default 1 N·s/m
+    // acts only far faster).
+    // The floor's kink (Eq. of `EccentricDamping::coefficient`) leaves the plain runs an
+    // error of about 1e-9 N at rtol 1e-11: the differences need rtol 1e-13.
+    let sc = shipped("eccentric-stretch")
+        .with_sets(&["muscle.eccentric.damping_floor=0.1", "solver.rtol=1e-13", "solver.atol=1e-16"])
+        .unwrap();
+    let paths = [
+        "muscle.eccentric.force_ratio",
+        "muscle.eccentric.slope_ratio",
+        "muscle.eccentric.damping_floor",
+        "muscle.d_pde_max",
+    ];
+    check_against_differences(&sc, &paths, &["f_m"], 1e-5, 1e-5);
+    // The heat integrates the kink: its differences carry the plain runs' noise (1e-5 of
+    // the derivative at a step of 1e-5) and need a coarser step; the sensitivities agree
+    // with themselves at rtol 1e-11 and 1e-13 to 3e-9.
+    check_against_differences(&sc, &paths, &["q_pde"], 1e-4, 1e-5);
+}
+
+/// Hatze's calcium model, whose `l_opt` is the bell curve's unless given: the derivative
+/// with respect to `muscle.force_length.l_opt` moves both.
+#[test]
+fn hatze_derivatives_match_central_differences() {
+    let sc = tight(&shipped("isometric-tetanus-hatze"));
+    let paths = [
+        "activation_dynamics.m",
+        "activation_dynamics.nu",
+        "activation_dynamics.k",
+        "activation_dynamics.l_opt",
+        "activation_dynamics.q0",
+    ];
+    let defaults = [
+        ("activation_dynamics.m", 11.3),
+        ("activation_dynamics.nu", 3.0),
+        ("activation_dynamics.k", 2.9),
+        ("activation_dynamics.l_opt", 0.05),
+        ("activation_dynamics.q0", 0.005),
+    ];
+    check_with_defaults(&sc, &paths, &defaults, &["f_m", "l_se"], 1e-5, 1e-5);
+    check_against_differences(&sc, &["muscle.force_length.l_opt"], &["f_m"], 1e-6, 1e-5);
 }
 
 /// The state-only error test takes fewer steps and still gives the derivatives to the
@@ -195,3 +318,5 @@ fn state_only_error_control_takes_fewer_steps_for_the_same_derivatives() {
         assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", d.name);
     }
 }
+
+
