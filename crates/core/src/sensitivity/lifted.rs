@@ -11,6 +11,7 @@
 
 use super::params::Field;
 use super::real::Real;
+use super::times::{stop_time, time_fields, SignalR};
 use crate::laws::{ForceLength, ForceLengthLaw, ParallelElastic, ParallelLaw, SerialElastic, SerialLaw};
 use crate::model::activation::{ActivationDynamics, Drive};
 use crate::model::Closure;
@@ -71,7 +72,7 @@ pub(crate) enum Cl<R> {
 }
 
 /// Every scalar the right-hand side reads, over `R`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(crate) struct Lifted<'a, R> {
     pub f_ae_max: R,
     pub d_max: R,
@@ -88,8 +89,16 @@ pub(crate) struct Lifted<'a, R> {
     pub force: R,
     pub mass: R,
     pub gravity: R,
-    pub release: R,
     pub initial_l_se: R,
+    /// The ramp start and end (isovelocity; else unused).
+    pub start: R,
+    pub stop: Option<R>,
+    /// `(t, delta)` of the length steps.
+    pub steps: Vec<(R, R)>,
+    /// The input signal.
+    pub signal: SignalR<R>,
+    /// Every stop time a field sets, over `R`.
+    pub stops: Vec<(f64, R)>,
     protocol: &'a Protocol,
     serial_law: &'a SerialLaw,
 }
@@ -210,13 +219,29 @@ impl<'a, R: Real> Lifted<'a, R> {
                 a_rel * a_rel
             }
         };
-        let (length, velocity, force, mass, gravity, release) = match *protocol {
-            Protocol::Isometric { length } | Protocol::LengthSteps { length, .. } => (length, 0.0, 0.0, 0.0, 0.0, 0.0),
-            Protocol::Isovelocity { length, velocity, .. } => (length, velocity, 0.0, 0.0, 0.0, 0.0),
-            Protocol::Isotonic { length, release, force } => (length, 0.0, force, 0.0, 0.0, release),
-            Protocol::Inertial { length, release, mass, gravity } => (length, 0.0, 0.0, mass, gravity, release),
-            Protocol::LengthTable { .. } => (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        let (length, velocity, force, mass, gravity) = match *protocol {
+            Protocol::Isometric { length } | Protocol::LengthSteps { length, .. } => (length, 0.0, 0.0, 0.0, 0.0),
+            Protocol::Isovelocity { length, velocity, .. } => (length, velocity, 0.0, 0.0, 0.0),
+            Protocol::Isotonic { length, force, .. } => (length, 0.0, force, 0.0, 0.0),
+            Protocol::Inertial { length, mass, gravity, .. } => (length, 0.0, 0.0, mass, gravity),
+            Protocol::LengthTable { .. } => (0.0, 0.0, 0.0, 0.0, 0.0),
         };
+        let (start, stop) = match *protocol {
+            Protocol::Isovelocity { start, stop, .. } => {
+                (v(start, Field::RampStart), stop.map(|s| v(s, Field::RampStop)))
+            }
+            _ => (R::cst(0.0), None),
+        };
+        let steps = match protocol {
+            Protocol::LengthSteps { steps, .. } => steps
+                .iter()
+                .enumerate()
+                .map(|(k, (t, d))| (v(*t, Field::StepTime(k as u16)), v(*d, Field::StepSize(k as u16))))
+                .collect(),
+            _ => Vec::new(),
+        };
+        let times = time_fields(protocol, p.drive.signal());
+        let stops = times.iter().map(|(t, _)| (*t, stop_time(&times, *t, &v))).collect();
         Lifted {
             f_ae_max,
             d_max,
@@ -232,7 +257,11 @@ impl<'a, R: Real> Lifted<'a, R> {
             force: v(force, Field::Force),
             mass: v(mass, Field::Mass),
             gravity: v(gravity, Field::Gravity),
-            release: v(release, Field::Release),
+            start,
+            stop,
+            steps,
+            signal: SignalR::new(p.drive.signal(), &v),
+            stops,
             initial_l_se: v(l_se0.unwrap_or(0.0), Field::InitialLSe),
             protocol,
             serial_law: &m.serial,
@@ -317,13 +346,13 @@ impl<'a, R: Real> Lifted<'a, R> {
 
     /// The activation state's rate.
     #[inline(always)]
-    pub fn rate(&self, state: R, u: f64) -> R {
+    pub fn rate(&self, state: R, u: R) -> R {
         match self.act {
             Act::Prescribed => R::cst(0.0),
             Act::FirstOrder { tau_act, tau_deact, q_min } => {
-                (R::cst(u).max(q_min) - state) * (R::cst(u) / tau_act + R::cst(1.0 - u) / tau_deact)
+                (u.max(q_min) - state) * (u / tau_act + u.rsub(1.0) / tau_deact)
             }
-            Act::Hatze(h) => (R::cst(u) - state) * h.m,
+            Act::Hatze(h) => (u - state) * h.m,
         }
     }
 
@@ -384,16 +413,29 @@ impl<'a, R: Real> Lifted<'a, R> {
 
     /// The outer-end mechanics of a phase over `R`.
     pub fn mechanics(&self, ph: &Phase) -> Mech<R> {
+        let z = R::cst(0.0);
         match ph.mech {
             Mechanics::Kinematic { l0, v } => {
                 let (dl, dv) = match *self.protocol {
                     Protocol::Isovelocity { start, stop, .. } => {
+                        // The ramp's elapsed time at the phase start (`Schedule`'s rule),
+                        // over `R`: 0 before the ramp, `stop - start` after it.
                         let end = stop.unwrap_or(f64::INFINITY);
-                        let elapsed = (ph.t0 - start).clamp(0.0, end - start);
+                        let elapsed = if ph.t0 < start {
+                            z
+                        } else if ph.t0 >= end {
+                            self.stop.expect("a finite end is a stop") - self.start
+                        } else {
+                            self.stop_time(ph.t0) - self.start
+                        };
                         let ramp = ph.t0 >= start && ph.t0 < end;
-                        (self.length + self.velocity * elapsed, if ramp { self.velocity } else { R::cst(0.0) })
+                        (self.length + self.velocity * elapsed, if ramp { self.velocity } else { z })
                     }
-                    _ => (self.length, R::cst(0.0)),
+                    Protocol::LengthSteps { .. } => {
+                        let done = self.steps.iter().filter(|(t, _)| t.re() <= ph.t0);
+                        (done.fold(self.length, |l, (_, d)| l + *d), z)
+                    }
+                    _ => (self.length, z),
                 };
                 Mech::Kinematic { l0: dl.with_re(l0), v: dv.with_re(v) }
             }
@@ -410,6 +452,19 @@ impl<'a, R: Real> Lifted<'a, R> {
         }
     }
 
+    /// A phase over `R`: its mechanics, its start time and its input piece (the value at
+    /// the start and the slope), whose values are the phase's own bits.
+    pub fn phase(&self, ph: &Phase) -> PhaseR<R> {
+        let t0 = self.stop_time(ph.t0);
+        let (u0, slope) = self.signal.piece_at(ph.t0, t0);
+        PhaseR { mech: self.mechanics(ph), t0, input: (u0.with_re(ph.input.0), slope.with_re(ph.input.1)) }
+    }
+
+    /// A stop time over `R` (its lanes: the fields that set it), or the constant `t`.
+    pub fn stop_time(&self, t: f64) -> R {
+        self.stops.iter().find(|(x, _)| *x == t).map_or(R::cst(t), |(_, r)| *r)
+    }
+
     /// The SE slack length over `R`.
     pub fn slack(&self) -> R {
         match self.serial {
@@ -422,6 +477,14 @@ impl<'a, R: Real> Lifted<'a, R> {
     pub fn stiffness(&self, l: f64) -> f64 {
         self.serial_law.stiffness(l)
     }
+}
+
+/// A phase over `R` ([`Lifted::phase`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PhaseR<R> {
+    pub mech: Mech<R>,
+    pub t0: R,
+    pub input: (R, R),
 }
 
 /// Mechanics of the outer end over `R`.

@@ -20,10 +20,11 @@ mod rhs;
 mod run;
 #[cfg(test)]
 mod tests;
+mod times;
 
 pub use dual::Dual;
 pub use error::SensitivityError;
 pub use output::{ErrorControl, Sensitivities, COLUMNS};
-pub use params::{directions, field_of, Direction, Field, FIELDS};
+pub use params::{directions, field_of, Direction, Field};
 pub use real::Real;
 pub use run::{check, run, run_directions, run_with};

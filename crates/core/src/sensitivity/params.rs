@@ -6,7 +6,7 @@
 
 use super::error::SensitivityError;
 use crate::laws::{ForceLengthLaw, ParallelLaw, SerialLaw};
-use crate::model::activation::{ActivationDynamics, Drive};
+use crate::model::activation::{ActivationDynamics, Drive, Signal};
 use crate::model::Closure;
 use crate::scenario::{Protocol, Scenario};
 
@@ -56,10 +56,17 @@ pub enum Field {
     HatzeQ0,
     HatzeNu,
     HatzeLOpt,
+    /// The isovelocity ramp's start and stop.
+    RampStart,
+    RampStop,
+    /// Time and size of the length step with this index.
+    StepTime(u16),
+    StepSize(u16),
+    /// Time and value of the input signal's point with this index (`SignalValue(0)`: the
+    /// value of a constant signal).
+    SignalTime(u16),
+    SignalValue(u16),
 }
-
-/// Number of [`Field`]s.
-pub const FIELDS: usize = 42;
 
 /// One sensitivity direction: the weights of the fields it moves (usually one field with
 /// weight 1).
@@ -159,6 +166,16 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
         },
         ("protocol", r) => match (p, r) {
             (_, "length") if !matches!(p, Protocol::LengthTable { .. }) => Field::Length,
+            (Protocol::Isovelocity { .. }, "start") => Field::RampStart,
+            (Protocol::Isovelocity { stop: Some(_), .. }, "stop") => Field::RampStop,
+            (Protocol::LengthSteps { steps, .. }, r) if point(r, "steps", steps.len()).is_some() => {
+                let (k, j) = point(r, "steps", steps.len()).expect("checked");
+                if j == 0 {
+                    Field::StepTime(k)
+                } else {
+                    Field::StepSize(k)
+                }
+            }
             (Protocol::Isovelocity { .. }, "velocity") => Field::Velocity,
             (Protocol::Isotonic { .. }, "force") => Field::Force,
             (Protocol::Inertial { .. }, "mass") => Field::Mass,
@@ -167,19 +184,52 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
             _ => {
                 return Err(unsupported(
                     path,
-                    "supported protocol parameters: length (not for length_table), velocity (isovelocity), force (isotonic), mass and gravity (inertial), release (isotonic, inertial); other protocol times and steps are not differentiated",
+                    "supported protocol parameters: length (not for length_table), velocity, start and stop (isovelocity), steps.K.0 and steps.K.1 (the time and size of length step K), force (isotonic), mass and gravity (inertial), release (isotonic, inertial); the points of a length_table are not differentiated",
                 ))
             }
         },
         ("initial", "l_se") if scenario.initial().l_se.is_some() => Field::InitialLSe,
+        (key @ ("activation" | "excitation"), r) if key == input_key(scenario) => match (scenario.drive().signal(), r) {
+            (Signal::Constant(_), "") => Field::SignalValue(0),
+            (Signal::Steps(p) | Signal::Ramps(p), r) if point(r, "points", p.len()).is_some() => {
+                let (k, j) = point(r, "points", p.len()).expect("checked");
+                if j == 0 {
+                    Field::SignalTime(k)
+                } else {
+                    Field::SignalValue(k)
+                }
+            }
+            _ => {
+                return Err(unsupported(
+                    path,
+                    format!("the {key} signal's differentiable numbers are its value (a constant) or points.K.0 and points.K.1 (time and value of point K)"),
+                ))
+            }
+        },
         _ => {
             return Err(unsupported(
                 path,
-                "not a differentiable parameter (supported: muscle.f_ae_max, d_pde_max, r_pde, c_h0, closure.kappa, serial_damping.d_se_max and r_se, eccentric.force_ratio, slope_ratio and damping_floor, the parameters of the built-in serial, force-length and parallel laws and of the activation dynamics, protocol.length/velocity/force/mass/gravity/release, initial.l_se)",
+                "not a differentiable parameter (supported: muscle.f_ae_max, d_pde_max, r_pde, c_h0, closure.kappa, serial_damping.d_se_max and r_se, eccentric.force_ratio, slope_ratio and damping_floor, the parameters of the built-in serial, force-length and parallel laws and of the activation dynamics, protocol.length, velocity, start, stop, steps, force, mass, gravity and release, initial.l_se, the activation or excitation signal's value or points)",
             ))
         }
     };
     Ok(field)
+}
+
+/// The scenario key of the input signal.
+fn input_key(scenario: &Scenario) -> &'static str {
+    match scenario.drive() {
+        Drive::Prescribed(_) => "activation",
+        Drive::Excited { .. } => "excitation",
+    }
+}
+
+/// `(K, J)` of a path `"<list>.K.J"` into a list of `n` pairs (`J` 0 or 1).
+fn point(rest: &str, list: &str, n: usize) -> Option<(u16, u8)> {
+    let tail = rest.strip_prefix(list)?.strip_prefix('.')?;
+    let (k, j) = tail.split_once('.')?;
+    let (k, j): (usize, u8) = (k.parse().ok()?, j.parse().ok()?);
+    (k < n && j < 2).then_some((k as u16, j))
 }
 
 /// The directions of plain parameter paths (weight 1 each).

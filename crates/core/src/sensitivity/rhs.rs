@@ -9,7 +9,7 @@
 //! operations in the same order, so `f64` reproduces the integrated numbers bit for bit
 //! (pinned by the tests) and `Dual<K>` adds `f_x s + f_p` for `K` directions.
 
-use super::lifted::{Cl, Lifted, Mech};
+use super::lifted::{Cl, Lifted, Mech, PhaseR};
 use super::real::Real;
 use crate::problem::{Layout, Phase};
 
@@ -37,13 +37,14 @@ pub(crate) struct Snap<R> {
     pub d_se: R,
 }
 
-/// Every snapshot quantity at `(t, y)` in phase `ph` (mechanics `mech`, from
-/// [`Lifted::mechanics`]).
+/// Every snapshot quantity at `(t, y)` in phase `ph` (over `R`: `phr`, from
+/// [`Lifted::phase`]); `t` over `R` too (a moving stop time in a jump).
 #[inline(always)]
-pub(crate) fn snapshot<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, mech: &Mech<R>, t: f64, y: &[R]) -> Snap<R> {
+pub(crate) fn snapshot<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, phr: &PhaseR<R>, t: R, y: &[R]) -> Snap<R> {
     let z = R::cst(0.0);
     let lay = &ph.layout;
-    let dt = t - ph.t0;
+    let mech = &phr.mech;
+    let dt = t - phr.t0;
     let (l_m, mut v_m, l_se, l_ae);
     match *mech {
         Mech::Kinematic { l0, v } => {
@@ -65,9 +66,9 @@ pub(crate) fn snapshot<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, mech: &Mech<R>, 
             l_ae = l_m - l_se;
         }
     }
-    let u = ph.input.0 + ph.input.1 * dt;
+    let u = phr.input.0 + phr.input.1 * dt;
     let (q, act_state) = match lay.act {
-        None => (R::cst(u), R::cst(u)),
+        None => (u, u),
         Some(i) => (lp.activation(y[i], l_ae), y[i]),
     };
     let f_m0 = q * lp.f_ae_max * lp.f_l(l_ae);
@@ -83,7 +84,7 @@ pub(crate) fn snapshot<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, mech: &Mech<R>, 
     };
     Snap {
         q,
-        u: R::cst(u),
+        u,
         act_state,
         l_m,
         l_se,
@@ -234,7 +235,7 @@ pub(crate) fn derivative<R: Real>(lp: &Lifted<'_, R>, lay: &Layout, s: &Snap<R>,
         dy[i] = s.a_m;
     }
     if let Some(i) = lay.act {
-        dy[i] = lp.rate(s.act_state, s.u.re());
+        dy[i] = lp.rate(s.act_state, s.u);
     }
     dy[lay.w_m] = s.f_m * s.v_m;
     dy[lay.w_ae] = s.f_ae * s.v_ae;

@@ -21,11 +21,12 @@ use super::output::{ErrorControl, Sensitivities, COLUMNS};
 use super::params::{directions, Direction, Field};
 use super::real::Real;
 use super::rhs::{derivative, snapshot, Snap};
+use super::times::time_fields;
 use crate::integrate::Control;
 use crate::laws::SerialElastic;
 use crate::model::activation::{ActivationDynamics, Drive};
 use crate::problem::{Phase, Problem, MAX_STATES};
-use crate::scenario::{grid_count, Protocol, Scenario};
+use crate::scenario::{grid_count, Scenario};
 use std::sync::atomic::Ordering;
 
 /// Runs `scenario` with the derivatives of every column of [`COLUMNS`] with respect to
@@ -90,28 +91,54 @@ pub fn run_with(
 
 /// What the differentiated model covers; everything else is refused up front.
 fn check_supported(sc: &Scenario, dirs: &[Direction]) -> Result<(), SensitivityError> {
-    let moves_release = dirs.iter().any(|d| d.weights.iter().any(|(f, w)| *f == Field::Release && *w != 0.0));
-    if moves_release {
-        let (Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. }) = *sc.protocol() else {
+    // A stop time that moves must stay one stop time after t = 0 and before the end.
+    let times = time_fields(sc.protocol(), sc.drive().signal());
+    for (t, field) in &times {
+        let Some(field) = field else { continue };
+        if !dirs.iter().any(|d| d.weights.iter().any(|(f, w)| f == field && *w != 0.0)) {
+            continue;
+        }
+        let name = time_name(sc, *field);
+        if *t <= 0.0 {
             return Err(SensitivityError::Unsupported {
-                path: "protocol.release".into(),
-                reason: format!("protocol.type = {:?} has no release", sc.protocol().kind()),
-            });
-        };
-        if release <= 0.0 {
-            return Err(SensitivityError::Unsupported {
-                path: "protocol.release".into(),
-                reason: format!("release = {release}: a release at or before t = 0 has no two-sided derivative"),
+                path: name,
+                reason: format!("{t} s: a stop time at or before t = 0 has no two-sided derivative"),
             });
         }
-        if sc.drive().signal().breakpoints().contains(&release) {
+        if *t >= sc.duration() {
             return Err(SensitivityError::Unsupported {
-                path: "protocol.release".into(),
-                reason: format!("release = {release} coincides with an activation or excitation breakpoint: moving it would split one stop time into two"),
+                path: name,
+                reason: format!(
+                    "{t} s: at or after the end of the run ({} s) the time has no two-sided derivative",
+                    sc.duration()
+                ),
+            });
+        }
+        if let Some((_, other)) = times.iter().find(|(x, f)| x == t && f.as_ref() != Some(field)) {
+            let other = other.map_or("a length_table point".to_string(), |f| time_name(sc, f));
+            return Err(SensitivityError::Unsupported {
+                path: name,
+                reason: format!("{t} s coincides with {other}: moving one would split one stop time into two"),
             });
         }
     }
     Ok(())
+}
+
+/// The scenario path of a time field (for messages).
+fn time_name(sc: &Scenario, f: Field) -> String {
+    let input = match sc.drive() {
+        Drive::Prescribed(_) => "activation",
+        Drive::Excited { .. } => "excitation",
+    };
+    match f {
+        Field::RampStart => "protocol.start".into(),
+        Field::RampStop => "protocol.stop".into(),
+        Field::StepTime(k) => format!("protocol.steps.{k}.0"),
+        Field::SignalTime(k) => format!("{input}.points.{k}.0"),
+        Field::Release => "protocol.release".into(),
+        other => format!("{other:?}"),
+    }
 }
 
 /// One sample's columns over `Dual<K>`.
@@ -171,7 +198,6 @@ fn run_k<const K: usize>(
         }
         v
     };
-    let protocol = sc.protocol();
     let lp = Lifted::<Dual<K>>::new(p, sc, &lanes);
     let rate = p.output_rate();
     let mut r = Runner {
@@ -193,10 +219,6 @@ fn run_k<const K: usize>(
     let mut y = r.jump(&ph0, &ph, 0.0, &y0, [0.0; K]);
     let mut t = 0.0;
     let stops = p.stops().to_vec();
-    let release = match *protocol {
-        Protocol::Inertial { release, .. } | Protocol::Isotonic { release, .. } => Some(release),
-        _ => None,
-    };
     for (i, &stop) in stops.iter().enumerate() {
         let final_phase = i + 1 == stops.len();
         r.emit_at_start(&ph, t, &y);
@@ -205,7 +227,7 @@ fn run_k<const K: usize>(
         if final_phase {
             if end_events {
                 let new = p.phase_at(stop);
-                y = r.jump(&ph, &new, stop, &y, r.dtau(release, stop));
+                y = r.jump(&ph, &new, stop, &y, r.dtau(stop));
                 ph = new;
                 r.emit_at_start(&ph, stop, &y);
             }
@@ -213,7 +235,7 @@ fn run_k<const K: usize>(
             break;
         }
         let new = p.phase_at(stop);
-        y = r.jump(&ph, &new, stop, &y, r.dtau(release, stop));
+        y = r.jump(&ph, &new, stop, &y, r.dtau(stop));
         ph = new;
         t = stop;
     }
@@ -249,14 +271,16 @@ fn initial_state<const K: usize>(
 ) -> Vec<Dual<K>> {
     let lay = &ph0.layout;
     let mut y: Vec<Dual<K>> = y0.iter().map(|v| Dual::cst(*v)).collect();
-    let u0 = ph0.input.0;
+    // The input at t = 0 over `R` (a signal value can be a parameter).
+    let u0 = lp.phase(ph0).input.0;
     let act = match (&p.drive, lay.act) {
         (Drive::Excited { dynamics, initial, .. }, Some(i)) => {
-            let a = match (initial, dynamics) {
-                (None, ActivationDynamics::FirstOrder { .. }) => match lp.act {
-                    super::lifted::Act::FirstOrder { q_min, .. } => Dual::cst(u0).max(q_min),
-                    _ => Dual::cst(u0),
-                },
+            // `ActivationDynamics::steady_state` of the input, unless given.
+            let a = match (initial, dynamics, lp.act) {
+                (None, ActivationDynamics::FirstOrder { .. }, super::lifted::Act::FirstOrder { q_min, .. }) => {
+                    u0.max(q_min)
+                }
+                (None, ActivationDynamics::Hatze(_), _) => u0,
                 _ => Dual::cst(y0[i]),
             };
             y[i] = a.with_re(y0[i]);
@@ -276,15 +300,16 @@ fn initial_state<const K: usize>(
         lp.slack().with_re(l_se0)
     } else {
         // g(l_SE, p) = F_SE(l_SE) - F_AE(q, l_M - l_SE) - F_PEE(l_M - l_SE) = 0.
-        let g = |lx: &Lifted<'_, Dual<K>>, l_se: Dual<K>, l_m: Dual<K>, act: Option<Dual<K>>| {
+        let g = |lx: &Lifted<'_, Dual<K>>, l_se: Dual<K>, l_m: Dual<K>, act: Option<Dual<K>>, u0: Dual<K>| {
             let l_ae = l_m - l_se;
-            let q = act.map_or(Dual::cst(u0), |a| lx.activation(a, l_ae));
+            let q = act.map_or(u0, |a| lx.activation(a, l_ae));
             lx.f_se(l_se) - (q * lx.f_ae_max * lx.f_l(l_ae) + lx.f_pee(l_ae))
         };
-        let gp = g(lp, Dual::cst(l_se0), l_m, act);
+        let gp = g(lp, Dual::cst(l_se0), l_m, act, u0);
         let zero = |_: Field| vec![0.0; K];
         let lz = Lifted::<Dual<K>>::new(p, sc, &zero);
-        let gl = g(&lz, Dual::new(l_se0, [1.0; K]), Dual::cst(l_m0), act.map(|a| Dual::cst(a.re))).eps[0];
+        let gl =
+            g(&lz, Dual::new(l_se0, [1.0; K]), Dual::cst(l_m0), act.map(|a| Dual::cst(a.re)), Dual::cst(u0.re)).eps[0];
         let mut eps = [0.0; K];
         for (k, e) in eps.iter_mut().enumerate() {
             *e = -gp.eps[k] / gl;
@@ -305,18 +330,13 @@ impl<const K: usize> Runner<'_, K> {
         k as f64 / self.rate
     }
 
-    /// `dτ/dp` of a stop time: the release's lanes at the release, else 0.
-    fn dtau(&self, release: Option<f64>, stop: f64) -> [f64; K] {
-        if release == Some(stop) {
-            self.lp.release.eps
-        } else {
-            [0.0; K]
-        }
+    /// `dτ/dp` of a stop time: the lanes of the fields that set it.
+    fn dtau(&self, stop: f64) -> [f64; K] {
+        self.lp.stop_time(stop).eps
     }
 
     fn rhs(&self, ph: &Phase, t: f64, y: &[Dual<K>], dy: &mut [Dual<K>]) {
-        let mech = self.lp.mechanics(ph);
-        let s = snapshot(&self.lp, ph, &mech, t, y);
+        let s = snapshot(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
         derivative(&self.lp, &ph.layout, &s, dy);
     }
 
@@ -335,7 +355,9 @@ impl<const K: usize> Runner<'_, K> {
         }
         let mut out = vec![Dual::<K>::cst(0.0); new.layout.n];
         let (lo, ln) = (&old.layout, &new.layout);
-        let s = snapshot(&self.lp, old, &self.lp.mechanics(old), t, &shifted);
+        // The jump map along the moving stop time (`G_τ dτ/dp` with `G_y`, `G_p`): the old
+        // phase evaluated at the stop time over `R`.
+        let s = snapshot(&self.lp, old, &self.lp.phase(old), self.lp.stop_time(t), &shifted);
         if let (Some(a), Some(b)) = (lo.act, ln.act) {
             out[b] = shifted[a];
         }
@@ -377,7 +399,7 @@ impl<const K: usize> Runner<'_, K> {
     }
 
     fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
-        let s = snapshot(&self.lp, ph, &self.lp.mechanics(ph), t, y);
+        let s = snapshot(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
         self.rows.push((tk, row(&s, ph, y)));
         self.k += 1;
     }
@@ -419,12 +441,12 @@ impl<const K: usize> Runner<'_, K> {
             budget: solver.max_steps.saturating_sub(self.attempts),
             controlled,
         };
-        let mech = self.lp.mechanics(ph);
-        let lp = self.lp;
+        let phr = self.lp.phase(ph);
+        let lp = self.lp.clone();
         let mut f = |t: f64, z: &[f64], dz: &mut [f64]| {
             let mut yd = [Dual::<K>::cst(0.0); MAX_STATES];
             unpack(z, &mut yd[..n]);
-            let s = snapshot(&lp, ph, &mech, t, &yd[..n]);
+            let s = snapshot(&lp, ph, &phr, Dual::cst(t), &yd[..n]);
             let mut dd = [Dual::<K>::cst(0.0); MAX_STATES];
             derivative(&lp, &ph.layout, &s, &mut dd[..n]);
             pack(&dd[..n], dz);

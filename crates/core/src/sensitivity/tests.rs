@@ -40,6 +40,7 @@ fn f64_instantiation_reproduces_the_integrated_rhs_bit_for_bit() {
         ("passive-stretch-pee", GEARING),
         ("isotonic-clamp", r#"muscle.serial_damping={"d_se_max":800,"r_se":0.1}"#),
         ("passive-stretch-pee", r#"muscle.eccentric={"force_ratio":1.6}"#),
+        ("isometric-tetanus", r#"activation={"type":"ramps","points":[[0.01,0],[0.05,1],[0.2,0.5]]}"#),
     ];
     let scenarios = names
         .iter()
@@ -70,7 +71,7 @@ fn f64_instantiation_reproduces_the_integrated_rhs_bit_for_bit() {
                 let t = ph.t0 + 1e-3;
                 let mut dy = vec![0.0; y.len()];
                 p.rhs(ph, t, &y, &mut dy);
-                let s = snapshot(&lp, ph, &lp.mechanics(ph), t, &y);
+                let s = snapshot(&lp, ph, &lp.phase(ph), t, &y);
                 let mut dg = vec![0.0; y.len()];
                 derivative(&lp, &ph.layout, &s, &mut dg);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -136,8 +137,10 @@ fn check_with_defaults(sc: &Scenario, paths: &[&str], defaults: &[(&str, f64)], 
             let mut s = sens.derivative_series(k, c);
             assert_eq!(fd.len(), s.len(), "{path}");
             let mut fd = fd;
-            if *path == "protocol.release" {
-                // A grid point within h of the release sees the jump itself in the
+            let time = ["protocol.release", "protocol.start", "protocol.stop"].contains(path)
+                || (path.ends_with(".0") && (path.contains(".steps.") || path.contains(".points.")));
+            if time {
+                // A grid point within h of a moving stop time sees the jump itself in the
                 // differences (a Dirac in the derivative): leave those out.
                 for (i, t) in sens.t.iter().enumerate() {
                     if (t - v0).abs() <= 3.0 * h {
@@ -301,6 +304,65 @@ fn hatze_derivatives_match_central_differences() {
     check_against_differences(&sc, &["muscle.force_length.l_opt"], &["f_m"], 1e-6, 1e-5);
 }
 
+/// Protocol times and sizes: the ramp's start and stop, a length step's time and size
+/// (the SE takes the step whole, and a later step moves the jump).
+#[test]
+fn protocol_time_derivatives_match_central_differences() {
+    let sc = tight(&shipped("isovelocity-ramp"));
+    let mut paths = vec!["protocol.start", "protocol.velocity"];
+    if sc.resolved().pointer("/protocol/stop").is_some() {
+        paths.push("protocol.stop");
+    }
+    check_against_differences(&sc, &paths, &["f_m", "l_se", "q_pde"], 1e-5, 1e-5);
+    let sc = tight(&shipped("length-steps"));
+    check_against_differences(
+        &sc,
+        &["protocol.steps.0.0", "protocol.steps.0.1", "protocol.steps.1.0"],
+        &["f_m", "l_se"],
+        1e-5,
+        1e-5,
+    );
+}
+
+/// The input signal: the onset and offset times and the level of an excitation step
+/// (first-order dynamics), the kinks of a prescribed ramp, a constant activation.
+#[test]
+fn input_signal_derivatives_match_central_differences() {
+    // A level of 0.8, so that it can move both ways inside [0, 1].
+    let sc =
+        tight(&shipped("scenarios/guenther2007/isometric-091.json").with_sets(&["excitation.points.1.1=0.8"]).unwrap());
+    check_against_differences(
+        &sc,
+        &["excitation.points.1.0", "excitation.points.1.1", "excitation.points.2.0"],
+        &["f_m"],
+        1e-5,
+        1e-5,
+    );
+    let ramps = r#"activation={"type":"ramps","points":[[0.01,0],[0.05,0.9],[0.2,0.5]]}"#;
+    let sc = tight(&shipped("isometric-tetanus").with_sets(&[ramps]).unwrap());
+    check_against_differences(
+        &sc,
+        &["activation.points.1.0", "activation.points.1.1", "activation.points.2.0"],
+        &["f_m", "q_pde"],
+        1e-5,
+        1e-5,
+    );
+    let sc = tight(&shipped("quick-release").with_sets(&["activation=0.8"]).unwrap());
+    check_against_differences(&sc, &["activation"], &["f_m", "v_m"], 1e-5, 1e-5);
+}
+
+/// A time that moves a stop coinciding with another, or at t = 0, is refused.
+#[test]
+fn moving_a_shared_or_initial_stop_time_is_refused() {
+    let sc =
+        shipped("isometric-tetanus").with_sets(&[r#"activation={"type":"steps","points":[[0,0],[0.1,1]]}"#]).unwrap();
+    let e = run(&sc, &["activation.points.0.0"], &Control::default()).unwrap_err().to_string();
+    assert!(e.contains("activation.points.0.0: 0 s: a stop time at or before t = 0"), "{e}");
+    let sc = shipped("quick-release").with_sets(&[r#"activation={"type":"steps","points":[[0,0],[0.2,1]]}"#]).unwrap();
+    let e = run(&sc, &["protocol.release"], &Control::default()).unwrap_err().to_string();
+    assert!(e.contains("protocol.release: 0.2 s coincides with activation.points.1.0"), "{e}");
+}
+
 /// The state-only error test takes fewer steps and still gives the derivatives to the
 /// tolerance (at rtol 1e-11).
 #[test]
@@ -318,5 +380,3 @@ fn state_only_error_control_takes_fewer_steps_for_the_same_derivatives() {
         assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", d.name);
     }
 }
-
-
