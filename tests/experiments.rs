@@ -368,8 +368,9 @@ fn fit_one(dir: &Path, data: &Path, params: &[&str], extra: &[&str]) -> std::pro
 }
 
 /// Issue 23: `--gradient sensitivity|fd`, sensitivities by default; the JSON's `gradient`
-/// entry and the text output name the method; a closure without sensitivities falls back
-/// to finite differences by default and is refused with `--gradient sensitivity`.
+/// entry and the text output name the method; a parameter without sensitivities (a table
+/// point) falls back to finite differences by default and is refused with `--gradient
+/// sensitivity`.
 #[test]
 fn fit_gradient_is_chosen_named_and_refused_where_unavailable() {
     let Some(dir) = data_dir() else { return };
@@ -389,18 +390,26 @@ fn fit_gradient_is_chosen_named_and_refused_where_unavailable() {
     assert!(stdout(&o).lines().next().unwrap().contains("gradients by forward sensitivities"), "{}", stdout(&o));
     let o = fit(&["--gradient", "fd"]);
     assert!(stdout(&o).lines().next().unwrap().contains("gradients by finite differences"), "{}", stdout(&o));
-    let gear = r#"muscle.closure={"type":"gearing","kappa":0.2}"#;
-    let o = fit(&["--set", gear, "--json", "--max-iterations", "1"]);
+    // A table's points are not differentiated: finite differences, and the reason.
+    let table = r#"muscle.serial={"law":"table","interpolation":"linear","points":[[0.01,0],[0.0105,12],[0.012,60]]}"#;
+    let point = ["--param", "muscle.f_ae_max", "--param", "muscle.serial.points.2.1"];
+    let fit_table = |extra: &[&str]| fit_one(tmp.path(), &data, &point, &[&["--set", table], extra].concat());
+    let o = fit_table(&["--json", "--max-iterations", "1"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let g = json(&o)["gradient"].as_str().unwrap().to_string();
-    assert!(g.starts_with("finite differences") && g.contains("gearing closure"), "{g}");
-    let o = fit(&["--set", gear, "--gradient", "sensitivity"]);
+    assert!(g.starts_with("finite differences") && g.contains("table points are not differentiable"), "{g}");
+    let o = fit_table(&["--gradient", "sensitivity"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("--gradient sensitivity:") && stderr(&o).contains("muscle.closure.kappa"),
+        stderr(&o).contains("--gradient sensitivity:") && stderr(&o).contains("muscle.serial.points.2.1"),
         "{}",
         stderr(&o)
     );
+    // The gearing closure has sensitivities (issue 23's second round).
+    let gear = r#"muscle.closure={"type":"gearing","kappa":0.2}"#;
+    let o = fit(&["--set", gear, "--json", "--max-iterations", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(json(&o)["gradient"].as_str().unwrap().contains("sensitivit"), "{}", json(&o)["gradient"]);
     let o = fit(&["--gradient", "adjoint"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("must be sensitivity or fd"), "{}", stderr(&o));

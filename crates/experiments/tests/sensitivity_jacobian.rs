@@ -43,7 +43,7 @@ fn records(dir: &Path, kind: &str, suffixes: &[&str]) -> Vec<PathBuf> {
 }
 
 fn prepare(scenario: &str, data: Vec<PathBuf>, params: &[&str], bounds: &[&str], tight: bool) -> Prepared {
-    prepare_with(scenario, data, params, bounds, tight, false)
+    prepare_with(scenario, data, params, bounds, tight, false, &[])
 }
 
 fn prepare_with(
@@ -53,10 +53,11 @@ fn prepare_with(
     bounds: &[&str],
     tight: bool,
     lift_off: bool,
+    extra: &[&str],
 ) -> Prepared {
-    let mut sets = Vec::new();
+    let mut sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
     if tight {
-        sets = vec!["solver.rtol=1e-11".to_string(), "solver.atol=1e-14".to_string()];
+        sets.extend(["solver.rtol=1e-11".to_string(), "solver.atol=1e-14".to_string()]);
     }
     let req = Request {
         scenario: root().join(scenario),
@@ -144,6 +145,26 @@ fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits(
         &["muscle.parallel.slack_length=0.045:0.056"],
         true,
     );
+    // The two gearing fits (kappa vs C.1): at kappa = 0.2, their start.
+    let gear = [r#"muscle.closure={"type":"gearing","kappa":0.2}"#];
+    let gearing5 = prepare_with(
+        "scenarios/guenther2007",
+        records(&d, "concentric", &[]),
+        &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "activation_dynamics.tau_act", "muscle.closure.kappa"],
+        &["muscle.r_pde=0.001:0.5", "muscle.closure.kappa=0:0.9"],
+        true,
+        false,
+        &gear,
+    );
+    let gearing4 = prepare_with(
+        "scenarios/guenther2007",
+        records(&d, "concentric", &[]),
+        &["muscle.f_ae_max", "muscle.d_pde_max", "activation_dynamics.tau_act", "muscle.closure.kappa"],
+        &["muscle.closure.kappa=0:0.9", "muscle.d_pde_max=100:1000000", "muscle.f_ae_max=3:300"],
+        true,
+        false,
+        &gear,
+    );
     // The differences need their own step: large enough for the tolerance-level noise,
     // small enough for the kinks (the bell law's |x|^1.4 at l_opt, a change of the
     // nearest segment of a quick-release trajectory), where they converge only linearly.
@@ -155,6 +176,8 @@ fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits(
         ("concentric", concentric, 1e-4),
         ("quick release", quick, 1e-6),
         ("pee", pee, 1e-3),
+        ("gearing, 5 parameters", gearing5, 1e-4),
+        ("gearing, 4 parameters", gearing4, 1e-4),
     ] {
         let e = jacobian_mismatch(&p, step);
         eprintln!("{name}: relative mismatch {e:.2e} (step {step:e})");
@@ -204,6 +227,7 @@ fn lift_off_release_time_and_residuals_agree_with_central_differences() {
         &[],
         true,
         true,
+        &[],
     );
     let control = Control::default();
     for c in &p.cases {
