@@ -1,13 +1,13 @@
 //! The right-hand side over a [`Real`]: Eq. (C.1) with the PDE coefficient of Eq. (4)
-//! evaluated at the AE-PDE force `G = F_SE - F_PEE(l_AE)`, the force clamp's
-//! `dl_AE/dt = (F_M - F_PEE - F_AE) / d_PDE(F_M - F_PEE)`, the load's
-//! `d²l_M/dt² = g - F_M / m`, the activation dynamics and the four energy quadratures
-//! (`W_M`, `W_AE`, `Q_PDE`, and `Q_h0` of Eq. 22).
+//! evaluated at the AE-PDE force `G = F_SE - F_PEE(l_AE)` (or the bounded eccentric
+//! branch, or the serial damper's quadratic in `dl_SE/dt`), the gearing closure
+//! (Eqs. 6, 8, 9 and 11), the force clamp's `dl_AE/dt = (F_M - F_PEE - F_AE) /
+//! d_PDE(F_M - F_PEE)`, the load's `d²l_M/dt² = g - F_M / m`, the activation dynamics and
+//! the energy quadratures (`W_M`, `W_AE`, `Q_PDE`, `Q_h0` of Eq. 22, `Q_SDE`, `W_SE`).
 //!
-//! It is `Problem::evaluate` and `write_derivative` (`problem/eval.rs`) for the
-//! equilibrium closure without serial damping or eccentric branch, over `R`: the same
-//! operations in the same order, so `f64` reproduces the integrated numbers bit for bit
-//! (pinned by the tests) and `Dual<K>` adds `f_x s + f_p` for `K` directions.
+//! It is `Problem::evaluate` and `write_derivative` (`problem/eval.rs`) over `R`: the
+//! same operations in the same order, so `f64` reproduces the integrated numbers bit for
+//! bit (pinned by the tests) and `Dual<K>` adds `f_x s + f_p` for `K` directions.
 
 use super::lifted::{Cl, Lifted, Mech, PhaseR};
 use super::real::Real;

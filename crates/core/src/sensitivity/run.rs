@@ -8,9 +8,10 @@
 //!   function theorem, `dl_SE/dp = -(∂g/∂p) / (∂g/∂l_SE)`, both partials by dual
 //!   evaluation (one Newton step in dual arithmetic from the converged root).
 //! * Stop times: the jump map `G` of `Problem::transition` is evaluated over `Dual<K>`.
-//!   A stop time `τ(p)` that moves with a direction (the release, `protocol.release`, and
-//!   through it a lift-off time) gets the standard jump condition
-//!   `s+ = G_y (s- + f- dτ/dp) + G_p - f+ dτ/dp`.
+//!   A stop time `τ(p)` that moves with a direction (the release, and through it a
+//!   lift-off time; a ramp corner, a length step, a point of the input signal) gets the
+//!   jump condition `s+ = G_y (s- + f- dτ/dp) + G_τ dτ/dp + G_p - f+ dτ/dp`, the first
+//!   three terms from one evaluation of `G` at the stop time over `Dual<K>`.
 //! * Grid samples at a stop time take the state after the jump (as `integrate::run`).
 
 use super::dopri::{self, Dense, Failure, Settings};
