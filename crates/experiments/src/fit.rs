@@ -24,7 +24,9 @@
 
 use crate::align::{compare, rms_max};
 use crate::data::{Dataset, Kind};
-use crate::gradient::{case_jacobian, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT};
+use crate::gradient::{
+    case_jacobian, case_residuals_and_jacobian, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT,
+};
 use crate::noise::{noise_level, Weights};
 use crate::sim::{simulate, with_lift_off};
 use sedof_core::integrate::Control;
@@ -245,6 +247,9 @@ struct Model<'a> {
     control: Control,
     /// Jacobian by forward sensitivities (else by finite differences).
     sensitivity: bool,
+    /// With sensitivities: the Jacobian computed together with the last residuals, and
+    /// where (the solver asks for it at the point it just accepted).
+    cached: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
 }
 
 impl Model<'_> {
@@ -307,13 +312,18 @@ impl Model<'_> {
             with_params(&c.scenario, self.params, p)
                 .and_then(|v| case_jacobian(&v, c.lift_off, &c.data, &paths, &self.control))
         });
-        let np = p.len();
+        let Ok(rows) = results.into_iter().collect::<Result<Vec<_>, String>>() else {
+            return false;
+        };
+        self.assemble(&rows, p.len(), j)
+    }
+
+    /// Writes the scaled rows of every record into `j`; false if a row is missing or not
+    /// finite.
+    fn assemble(&self, rows: &[Vec<Vec<f64>>], np: usize, j: &mut [f64]) -> bool {
         let mut row = 0;
-        for (result, scale) in results.into_iter().zip(&self.scales) {
-            let Ok(rows) = result else {
-                return false;
-            };
-            for r in rows {
+        for (case, scale) in rows.iter().zip(&self.scales) {
+            for r in case {
                 if row >= self.points || r.iter().any(|x| !x.is_finite()) {
                     return false;
                 }
@@ -325,6 +335,37 @@ impl Model<'_> {
         }
         row == self.points
     }
+
+    /// Residuals and Jacobian from one run with sensitivities per record (a record whose
+    /// run with sensitivities fails gets a plain run: residuals, no Jacobian). `None`
+    /// where a record cannot be run at all.
+    fn residuals_with_jacobian(&self, p: &[f64]) -> Option<(Vec<f64>, Option<Vec<f64>>)> {
+        let paths: Vec<&str> = self.params.iter().map(|q| q.path.as_str()).collect();
+        let results = self.on_pool(self.cases.len(), |k| {
+            let c = &self.cases[k];
+            let v = with_params(&c.scenario, self.params, p)?;
+            match case_residuals_and_jacobian(&v, c.lift_off, &c.data, &paths, &self.control) {
+                Ok((r, rows)) => Ok((r, Some(rows))),
+                Err(_) => case_residuals(c, self.params, p, &self.control).map(|r| (r, None)),
+            }
+        });
+        let mut all = Vec::with_capacity(self.points);
+        let mut rows = Vec::with_capacity(self.cases.len());
+        for (result, s) in results.into_iter().zip(&self.scales) {
+            let (r, case_rows) = result.ok()?;
+            all.extend(r.into_iter().map(|e| e / s));
+            rows.push(case_rows);
+        }
+        if all.len() != self.points {
+            return None;
+        }
+        let rows: Option<Vec<_>> = rows.into_iter().collect();
+        let jac = rows.and_then(|rows| {
+            let mut j = vec![0.0; self.points * p.len()];
+            self.assemble(&rows, p.len(), &mut j).then_some(j)
+        });
+        Some((all, jac))
+    }
 }
 
 impl lm::Residuals for Model<'_> {
@@ -332,7 +373,22 @@ impl lm::Residuals for Model<'_> {
         self.points
     }
 
+    /// With sensitivities, each evaluation brings its Jacobian along: at an accepted trial
+    /// point, which is where the solver asks for the next Jacobian, it costs no further run.
     fn residuals(&self, p: &[f64], r: &mut [f64]) {
+        if self.sensitivity {
+            let got = self.residuals_with_jacobian(p);
+            let mut cached = self.cached.lock().expect("no panics while holding");
+            *cached = None;
+            match got {
+                Some((v, jac)) => {
+                    r.copy_from_slice(&v);
+                    *cached = jac.map(|j| (p.to_vec(), j));
+                }
+                None => r.fill(f64::INFINITY),
+            }
+            return;
+        }
         match self.batch(&[p.to_vec()]).pop().flatten() {
             Some(v) => r.copy_from_slice(&v),
             // A parameter set the model cannot run is infinitely bad: the solver rejects it.
@@ -345,6 +401,12 @@ impl lm::Residuals for Model<'_> {
     /// truncation against the integrators' tolerance-level noise (rtol ~1e-8 / h).
     fn jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
         if self.sensitivity {
+            if let Some((at, jac)) = self.cached.lock().expect("no panics while holding").as_ref() {
+                if at.as_slice() == p {
+                    j.copy_from_slice(jac);
+                    return true;
+                }
+            }
             return self.sensitivity_jacobian(p, j);
         }
         let n = p.len();
@@ -481,6 +543,7 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         progress: opts.progress,
         control,
         sensitivity,
+        cached: Mutex::new(None),
     };
     let start = probe.per_case(std::slice::from_ref(&x0)).pop().expect("one");
     if probe.cancelled() {

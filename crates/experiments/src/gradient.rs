@@ -11,9 +11,10 @@
 //! and the main run carries each parameter's direction together with `dt_L` on
 //! `protocol.release` (the jump condition at the release does the rest).
 
+use crate::align::compare;
 use crate::align_tangent::{compare_tangent, TraceTangent};
 use crate::data::Dataset;
-use crate::sim::{with_lift_off, TracePoint};
+use crate::sim::{with_lift_off, Trace, TracePoint};
 use sedof_core::integrate::Control;
 use sedof_core::scenario::{Protocol, Scenario};
 use sedof_core::sensitivity::{self, Direction, ErrorControl, Field, Sensitivities};
@@ -73,6 +74,19 @@ pub fn case_jacobian(
     paths: &[&str],
     control: &Control,
 ) -> Result<Vec<Vec<f64>>, String> {
+    case_residuals_and_jacobian(v, lift_off, data, paths, control).map(|(_, rows)| rows)
+}
+
+/// A record's residuals and their derivatives ([`case_jacobian`]'s rows) from one run
+/// with sensitivities: the residuals compare the run's own samples, which agree with a
+/// plain run's to the solver tolerance.
+pub fn case_residuals_and_jacobian(
+    v: &Value,
+    lift_off: bool,
+    data: &Dataset,
+    paths: &[&str],
+    control: &Control,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
     let name = data.file_name();
     let sc = Scenario::from_value(v).map_err(|e| format!("{name}: {e}"))?;
     let mut dirs = sensitivity::directions(paths, &sc).map_err(|e| format!("{name}: {e}"))?;
@@ -100,7 +114,9 @@ pub fn case_jacobian(
         cols.push(col);
     }
     let m = cols.first().map_or(0, Vec::len);
-    Ok((0..m).map(|i| cols.iter().map(|c| c[i]).collect()).collect())
+    let rows = (0..m).map(|i| cols.iter().map(|c| c[i]).collect()).collect();
+    let residuals = compare(&Trace { scenario: run_sc, points: trace }, data).map_err(|e| format!("{name}: {e}"))?;
+    Ok((residuals.residuals(), rows))
 }
 
 /// `dt_L / d path` of the lift-off time of [`crate::sim::with_lift_off`] for a scenario
