@@ -12,7 +12,8 @@
 //!
 //! The Jacobian comes from forward sensitivities where every record supports them
 //! ([`crate::gradient`]: one augmented run per record, exact to the solver tolerance),
-//! else from central finite differences over full simulations (`2p` runs per record);
+//! else from central finite differences over full simulations (`2p` runs per record,
+//! relative step [`crate::gradient::FD_STEP`]);
 //! [`FitOptions::gradient`] chooses. The simulations of one batch run on a pool of
 //! threads; each result lands in its own slot, so the outcome does not depend on the
 //! thread count.
@@ -24,7 +25,7 @@
 
 use crate::align::{compare, rms_max};
 use crate::data::{Dataset, Kind};
-use crate::gradient::{case_jacobian, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT};
+use crate::gradient::{case_jacobian, fd_points, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT};
 use crate::noise::{noise_level, Weights};
 use crate::sim::{simulate, with_lift_off};
 use sedof_core::integrate::Control;
@@ -340,9 +341,13 @@ impl lm::Residuals for Model<'_> {
         }
     }
 
-    /// Central differences, one-sided at a bound, all `2p` simulations (times the
-    /// records) in one parallel batch. The relative step 1e-3 balances the O(h²)
-    /// truncation against the integrators' tolerance-level noise (rtol ~1e-8 / h).
+    /// Central differences ([`fd_points`]: relative step [`crate::gradient::FD_STEP`],
+    /// one-sided at a bound), all `2p` simulations (times the records) in one parallel
+    /// batch, at the scenarios' own tolerances. The step is small enough that a quick release's
+    /// nearest-point distance rarely changes its nearest segment inside a difference, and
+    /// large enough that the integrators' tolerance-level noise, divided by the step,
+    /// leaves every documented fit within 1e-3 of its sensitivity fit (docs/experiments.md,
+    /// "Fits with both gradients", has the measurements behind the choice).
     fn jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
         if self.sensitivity {
             return self.sensitivity_jacobian(p, j);
@@ -351,9 +356,7 @@ impl lm::Residuals for Model<'_> {
         let mut xs = Vec::with_capacity(2 * n);
         let mut steps = Vec::with_capacity(n);
         for (k, par) in self.params.iter().enumerate() {
-            let h = FD_STEP * p[k].abs().max(FD_STEP * (par.upper - par.lower));
-            let hi = (p[k] + h).min(par.upper);
-            let lo = (p[k] - h).max(par.lower);
+            let (hi, lo) = fd_points(p[k], par.lower, par.upper);
             let (mut a, mut b) = (p.to_vec(), p.to_vec());
             a[k] = hi;
             b[k] = lo;
@@ -373,9 +376,6 @@ impl lm::Residuals for Model<'_> {
         true
     }
 }
-
-/// Relative finite-difference step of the Jacobian.
-const FD_STEP: f64 = 1e-3;
 
 /// Per-record errors, the RMS over all points in their unit, and the weighted RMS.
 struct Errors {

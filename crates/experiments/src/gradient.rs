@@ -46,7 +46,24 @@ impl Gradient {
 /// The text of the fit's `gradient` entry.
 pub const SENSITIVITY_TEXT: &str = "forward sensitivity equations (exact to the solver tolerance)";
 /// The text of the fit's `gradient` entry for finite differences.
-pub const FD_TEXT: &str = "finite differences (central, relative step 1e-3)";
+pub const FD_TEXT: &str = "finite differences (central, relative step 1e-5)";
+
+/// Relative step of the finite-difference Jacobian. Measured on the fits of
+/// `docs/experiments.md` at the scenarios' default tolerances (rtol 1e-8): 1e-3 was too
+/// coarse for the nearest-point comparison of a quick release, whose distance changes
+/// its nearest segment inside the difference (Jacobian columns off by up to 1e-2); 1e-5
+/// keeps every fit within 2.2e-5 of the sensitivity fit; below it the solver's noise
+/// (about rtol / step) takes over.
+pub const FD_STEP: f64 = 1e-5;
+
+/// The two points `(x + h, x - h)` of a central difference of a parameter at `x` with
+/// bounds `[lower, upper]`, each clipped to its bound (one-sided at a bound), with
+/// `h = FD_STEP · max(|x|, FD_STEP · (upper - lower))` (the second term for `x` near 0).
+/// The derivative is the difference of the residuals over the difference of the points.
+pub fn fd_points(x: f64, lower: f64, upper: f64) -> (f64, f64) {
+    let h = FD_STEP * x.abs().max(FD_STEP * (upper - lower));
+    ((x + h).min(upper), (x - h).max(lower))
+}
 
 /// Whether a record's scenario (given as JSON) can be differentiated by sensitivities
 /// with respect to `paths`; the reason why not otherwise.
@@ -154,4 +171,22 @@ fn lift_off_derivative(sc: &Scenario, dirs: &[Direction], control: &Control) -> 
             (b.t - a.t) * ((dw - da) * span - (weight - a.f_m) * (db - da)) / (span * span)
         })
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fd_text_names_the_step_and_the_points_stay_in_the_bounds() {
+        assert!(FD_TEXT.contains(&format!("relative step {FD_STEP:e}")), "{FD_TEXT}");
+        let (hi, lo) = fd_points(2.0, 0.0, 10.0);
+        assert_eq!((hi, lo), (2.0 + 2e-5, 2.0 - 2e-5));
+        // At a bound the difference is one-sided.
+        let (hi, lo) = fd_points(10.0, 0.0, 10.0);
+        assert!(hi == 10.0 && (10.0 - lo - 1e-4).abs() < 1e-15, "({hi}, {lo})");
+        // At 0 the step comes from the width of the bounds.
+        let (hi, lo) = fd_points(0.0, -1.0, 1.0);
+        assert!(hi == 2.0 * FD_STEP * FD_STEP && lo == -hi, "({hi}, {lo})");
+    }
 }

@@ -1,8 +1,10 @@
 //! Issue 23's check: with `solver.rtol = 1e-11` and `solver.atol = 1e-14`, the residual
 //! Jacobians from forward sensitivities agree with central differences to 1e-5 (max-norm,
 //! relative to the largest entry) for the parameter sets of the fit commands in
-//! `docs/experiments.md`, at their start values; and the shipped concentric fit gives
-//! the same values with both gradients to 1e-3 relative.
+//! `docs/experiments.md`, at their start values; the fit's own finite differences (at
+//! the default tolerances) match the sensitivities on the quick releases; and every
+//! documented fit but the gearing ones gives the same values with both gradients to 1e-3
+//! relative.
 //!
 //! The records are read from `../shared/data/guenther2007` (or `SEDOF_GUENTHER2007_DIR`);
 //! without them the tests print a note and pass.
@@ -10,7 +12,7 @@
 use sedof_core::integrate::Control;
 use sedof_experiments::fit::{self, case_residuals, with_params, FitOptions};
 use sedof_experiments::fit_input::{Prepared, Request};
-use sedof_experiments::gradient::{case_jacobian, lift_off_time_derivative, Gradient};
+use sedof_experiments::gradient::{case_jacobian, fd_points, lift_off_time_derivative, Gradient};
 use sedof_experiments::noise::Weights;
 use sedof_experiments::sim::with_lift_off;
 use std::path::{Path, PathBuf};
@@ -104,6 +106,21 @@ fn jacobian_mismatch(p: &Prepared, step: f64) -> f64 {
 const CONCENTRIC: [&str; 5] =
     ["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "activation_dynamics.tau_act", "muscle.serial.stiffness"];
 
+/// The parameters of the isometric fit in docs/experiments.md.
+const ISOMETRIC: [&str; 8] = [
+    "muscle.f_ae_max",
+    "activation_dynamics.tau_act",
+    "activation_dynamics.tau_deact",
+    "muscle.force_length.l_opt",
+    "muscle.force_length.ascending.width",
+    "muscle.force_length.ascending.exponent",
+    "muscle.force_length.descending.width",
+    "muscle.force_length.descending.exponent",
+];
+
+/// The parameters of the PEE fit in docs/experiments.md.
+const PEE: [&str; 3] = ["muscle.parallel.slack_length", "muscle.parallel.stiffness", "muscle.f_ae_max"];
+
 #[test]
 fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits() {
     let Some(d) = data_dir() else { return };
@@ -117,30 +134,15 @@ fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits(
     let isometric = prepare(
         "scenarios/guenther2007",
         records(&d, "isometric", &[]),
-        &[
-            "muscle.f_ae_max",
-            "activation_dynamics.tau_act",
-            "activation_dynamics.tau_deact",
-            "muscle.force_length.l_opt",
-            "muscle.force_length.ascending.width",
-            "muscle.force_length.ascending.exponent",
-            "muscle.force_length.descending.width",
-            "muscle.force_length.descending.exponent",
-        ],
+        &ISOMETRIC,
         &["muscle.force_length.l_opt=0.04:0.06"],
         true,
     );
-    let quick = prepare(
-        "scenarios/guenther2007",
-        records(&d, "quickrelease", &[]),
-        &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
-        &["muscle.r_pde=0.001:0.5"],
-        true,
-    );
+    let quick = quick_release(&d, true);
     let pee = prepare(
         "docs/experiments/pee",
         records(&d, "isometric", &["108.dat", "110.dat"]),
-        &["muscle.parallel.slack_length", "muscle.parallel.stiffness", "muscle.f_ae_max"],
+        &PEE,
         &["muscle.parallel.slack_length=0.045:0.056"],
         true,
     );
@@ -162,30 +164,117 @@ fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits(
     }
 }
 
-#[test]
-fn a_shipped_fit_gives_the_same_values_with_both_gradients() {
-    let Some(d) = data_dir() else { return };
-    let p = prepare(
+/// The quick-release fit of docs/experiments.md: its records and parameters.
+fn quick_release(d: &Path, tight: bool) -> Prepared {
+    prepare(
         "scenarios/guenther2007",
-        records(&d, "concentric", &[]),
-        &CONCENTRIC,
+        records(d, "quickrelease", &[]),
+        &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
         &["muscle.r_pde=0.001:0.5"],
-        false,
-    );
-    let run = |gradient| {
-        let opts = FitOptions { threads: 2, weights: Weights::Equal, gradient, ..FitOptions::default() };
-        fit::fit(&p.cases, &p.params, &opts).unwrap()
-    };
-    let (s, f) = (run(Gradient::Sensitivity), run(Gradient::FiniteDifferences));
-    assert!(
-        s.gradient.contains("sensitivity") && f.gradient.contains("finite differences"),
-        "{} / {}",
-        s.gradient,
-        f.gradient
-    );
-    for (a, b) in s.params.iter().zip(&f.params) {
-        let rel = (a.value - b.value).abs() / b.value.abs();
-        assert!(rel < 1e-3, "{}: {} vs {} ({rel:e})", a.param.path, a.value, b.value);
+        tight,
+    )
+}
+
+/// The fit's finite-difference rule (`fd_points`) at the default tolerances, against the
+/// sensitivities, on the quick releases at their start values. With the former relative
+/// step of 1e-3 the nearest-point distance changes its nearest segment inside the
+/// differences and the worst column is off by 9.8e-3 (every column by more than 3.6e-3);
+/// with 1e-5, by 4.9e-5.
+#[test]
+fn the_fits_finite_differences_match_the_sensitivities_on_the_quick_releases() {
+    let Some(d) = data_dir() else { return };
+    let p = quick_release(&d, false);
+    let control = Control::default();
+    let x: Vec<f64> = p.params.iter().map(|q| q.start).collect();
+    let paths: Vec<&str> = p.params.iter().map(|q| q.path.as_str()).collect();
+    let (mut worst, mut big) = (vec![0.0_f64; x.len()], vec![0.0_f64; x.len()]);
+    for c in &p.cases {
+        let v = with_params(&c.scenario, &p.params, &x).unwrap();
+        let js = case_jacobian(&v, c.lift_off, &c.data, &paths, &control).unwrap();
+        for (k, q) in p.params.iter().enumerate() {
+            let (hi, lo) = fd_points(x[k], q.lower, q.upper);
+            assert!(hi > x[k] && lo < x[k], "{}: the start is inside its bounds", q.path);
+            let (mut a, mut b) = (x.clone(), x.clone());
+            a[k] = hi;
+            b[k] = lo;
+            let ra = case_residuals(c, &p.params, &a, &control).unwrap();
+            let rb = case_residuals(c, &p.params, &b, &control).unwrap();
+            assert_eq!(ra.len(), js.len());
+            for i in 0..js.len() {
+                let fd = (ra[i] - rb[i]) / (hi - lo);
+                big[k] = big[k].max(js[i][k].abs());
+                worst[k] = worst[k].max((js[i][k] - fd).abs());
+            }
+        }
+    }
+    for (k, q) in p.params.iter().enumerate() {
+        let e = worst[k] / big[k];
+        eprintln!("{}: finite differences vs sensitivities {e:.2e}", q.path);
+        assert!(e < 5e-4, "{}: the fit's finite differences are off by {e:e} of the column", q.path);
+    }
+}
+
+/// Every fit command of docs/experiments.md but the two gearing ones (which have no
+/// sensitivities), with both gradients: the fitted values agree to 1e-3 relative (the
+/// quick-release fit's `r_pde` missed it by 5.4e-3 with the former step of 1e-3).
+#[test]
+fn the_documented_fits_give_the_same_values_with_both_gradients() {
+    let Some(d) = data_dir() else { return };
+    let concentric = || records(&d, "concentric", &[]);
+    let isometric = || records(&d, "isometric", &[]);
+    let quick = || records(&d, "quickrelease", &[]);
+    let fits = [
+        (
+            "concentric",
+            prepare("scenarios/guenther2007", concentric(), &CONCENTRIC, &["muscle.r_pde=0.001:0.5"], false),
+            Weights::Equal,
+        ),
+        (
+            "isometric",
+            prepare("scenarios/guenther2007", isometric(), &ISOMETRIC, &["muscle.force_length.l_opt=0.04:0.06"], false),
+            Weights::Equal,
+        ),
+        ("quick release", quick_release(&d, false), Weights::Equal),
+        (
+            "pee",
+            prepare(
+                "docs/experiments/pee",
+                records(&d, "isometric", &["108.dat", "110.dat"]),
+                &PEE,
+                &["muscle.parallel.slack_length=0.045:0.056"],
+                false,
+            ),
+            Weights::Equal,
+        ),
+        (
+            "joint",
+            prepare(
+                "scenarios/guenther2007",
+                [concentric(), isometric(), quick()].concat(),
+                &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
+                &["muscle.r_pde=0.001:0.5"],
+                false,
+            ),
+            Weights::Noise,
+        ),
+    ];
+    for (name, p, weights) in fits {
+        let run = |gradient| {
+            let opts = FitOptions { threads: 2, weights, gradient, ..FitOptions::default() };
+            fit::fit(&p.cases, &p.params, &opts).unwrap()
+        };
+        let (s, f) = (run(Gradient::Sensitivity), run(Gradient::FiniteDifferences));
+        assert!(
+            s.gradient.contains("sensitivity") && f.gradient.contains("finite differences"),
+            "{name}: {} / {}",
+            s.gradient,
+            f.gradient
+        );
+        for (a, b) in s.params.iter().zip(&f.params) {
+            let rel = (a.value - b.value).abs() / a.value.abs();
+            eprintln!("{name}: {} {} vs {} ({rel:.1e})", a.param.path, a.value, b.value);
+            assert!(rel < 1e-3, "{name}: {}: {} vs {} ({rel:e})", a.param.path, a.value, b.value);
+        }
     }
 }
 
