@@ -9,13 +9,15 @@ Names follow the command line and the scenario format: ``Scenario.load`` reads w
 ``sedof run`` reads, ``Scenario.set`` is ``--set``, ``run(..., rate=, method=)`` are
 ``--rate`` and ``--set solver.method=``, ``Run.summary`` is ``sedof run --json``, and
 ``Run.write_mcap`` / ``Run.write_csv`` write the files ``sedof run -o/--csv`` writes, byte
-for byte. See docs/python.md.
+for byte; ``run(..., sensitivities=[paths])`` returns the samples with their derivatives
+with respect to those scenario paths (``Sensitivities``). See docs/python.md.
 """
 
 from ._sedof import (
     Run,
     Scenario,
     ScenarioError,
+    Sensitivities,
     SolverError,
     __version__,
     analytic,
@@ -32,6 +34,7 @@ __all__ = [
     "Run",
     "Scenario",
     "ScenarioError",
+    "Sensitivities",
     "SolverError",
     "__version__",
     "analytic",

@@ -1,7 +1,7 @@
 """Type stubs of the sedof package (the native module sedof._sedof); see docs/python.md."""
 
 import os
-from typing import Any, Iterable, Literal, Mapping, Optional, Sequence, Union
+from typing import Any, Iterable, Literal, Mapping, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -87,14 +87,60 @@ class Run:
     def write_csv(self, path: PathLike) -> None:
         """The CSV `sedof run --csv` writes, byte for byte."""
 
+class Sensitivities:
+    """A run's samples and their derivatives with respect to scenario paths
+    (`sedof.run(..., sensitivities=[...])`)."""
+
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Sample times in s, shape (samples,)."""
+    @property
+    def columns(self) -> list[str]:
+        """Column names: the last axis of values and derivatives."""
+    @property
+    def directions(self) -> list[str]:
+        """The scenario paths: the first axis of derivatives."""
+    @property
+    def values(self) -> npt.NDArray[np.float64]:
+        """The samples, shape (samples, columns)."""
+    @property
+    def derivatives(self) -> npt.NDArray[np.float64]:
+        """d column / d path, shape (directions, samples, columns)."""
+    @property
+    def steps(self) -> int:
+        """Accepted steps of the integration."""
+    def __getitem__(self, column: str) -> npt.NDArray[np.float64]:
+        """A column of values over the samples."""
+    def __contains__(self, column: str) -> bool: ...
+    def __len__(self) -> int:
+        """Number of samples."""
+    def derivative(self, path: str, column: str) -> npt.NDArray[np.float64]:
+        """d column / d path over the samples."""
+    def to_pandas(self) -> dict[str, Any]:
+        """{"value": DataFrame of the samples, path: DataFrame of its derivatives, ...}
+        (each with the column t first; needs pandas)."""
+
+@overload
 def run(
     scenario: ScenarioLike,
     *,
     outputs: Literal["samples", "summary"] = "samples",
     rate: Optional[float] = None,
     method: Optional[str] = None,
+    sensitivities: None = None,
 ) -> Run:
-    """Runs a scenario; raises ScenarioError, SolverError, KeyboardInterrupt."""
+    """Runs a scenario; raises ScenarioError, SolverError, KeyboardInterrupt. With
+    sensitivities (scenario paths), returns the run with forward sensitivities; a path
+    that cannot be differentiated raises ValueError naming it and why."""
+@overload
+def run(
+    scenario: ScenarioLike,
+    *,
+    outputs: Literal["samples"] = "samples",
+    rate: Optional[float] = None,
+    method: Optional[str] = None,
+    sensitivities: Sequence[str],
+) -> Sensitivities: ...
 
 def run_many(
     scenarios: Iterable[ScenarioLike],

@@ -1,6 +1,8 @@
 //! `sedof.run` and `sedof.run_many`: a checked scenario becomes a problem, the problem
 //! runs on Rust threads (`execute.rs`), and each result becomes a `Run` or, when the run
-//! stopped early, a `SolverError` carrying the `Run` up to the failure.
+//! stopped early, a `SolverError` carrying the `Run` up to the failure. With
+//! `sensitivities=[paths]`, `sedof.run` returns the run with forward sensitivities
+//! instead (`sensitivities.rs`).
 
 use crate::errors;
 use crate::execute::{execute, Done, Outcome};
@@ -73,22 +75,32 @@ fn finish(py: Python<'_>, scenario: PyScenario, outcome: Outcome) -> PyResult<Py
     }
 }
 
-/// Runs a scenario (a `Scenario`, a path or a shipped name) and returns its `Run`.
+/// Runs a scenario (a `Scenario`, a path or a shipped name) and returns its `Run`; with
+/// `sensitivities` (scenario paths), a `Sensitivities` instead (`sensitivities.rs`).
 #[pyfunction]
-#[pyo3(signature = (scenario, *, outputs = "samples", rate = None, method = None))]
+#[pyo3(signature = (scenario, *, outputs = "samples", rate = None, method = None, sensitivities = None))]
 pub fn run(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
     outputs: &str,
     rate: Option<&Bound<'_, PyAny>>,
     method: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Py<PyRun>> {
+    sensitivities: Option<Vec<String>>,
+) -> PyResult<Py<PyAny>> {
     let keep = keeps_samples(outputs)?;
     let s = with_options(py, scenario_of(py, scenario)?, rate, method)?;
+    if let Some(paths) = sensitivities {
+        if !keep {
+            return Err(PyValueError::new_err(
+                "outputs = \"summary\" with sensitivities: a run with sensitivities returns its samples",
+            ));
+        }
+        return Ok(Py::new(py, crate::sensitivities::run(py, &s, paths)?)?.into_any());
+    }
     let mut done = execute(py, vec![s.checked.clone()], keep, 1)?;
     let done =
         done.pop().ok_or_else(|| pyo3::exceptions::PyRuntimeError::new_err("sedof.run: the run did not finish"))?;
-    finish(py, s, done)
+    Ok(finish(py, s, done)?.into_any())
 }
 
 /// Runs many scenarios on Rust threads (default: one per core); the runs come back in

@@ -15,6 +15,7 @@ mod read;
 mod recorder;
 mod run;
 mod scenario;
+mod sensitivities;
 mod tools;
 
 use pyo3::prelude::*;
@@ -24,6 +25,7 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<run::PyRun>()?;
+    m.add_class::<sensitivities::PySensitivities>()?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioErrorPy>())?;
     m.add("SolverError", py.get_type::<errors::SolverErrorPy>())?;
     m.add_function(wrap_pyfunction!(api::run, m)?)?;
