@@ -58,12 +58,6 @@ pub fn from_message(py: Python<'_>, origin: &str, message: &str) -> PyErr {
     scenario_error(py, format!("{origin}: {message}"), &[])
 }
 
-/// A scenario error about one field (`field = value: rule`), as its one problem.
-pub fn from_problem(py: Python<'_>, origin: &str, field: &str, value: &str, rule: &str) -> PyErr {
-    let issue = Issue { path: field.to_string(), value: value.to_string(), rule: rule.to_string() };
-    scenario_error(py, format!("{origin}: {field} = {value}: {rule}"), &[issue])
-}
-
 /// A problem that cannot be set up from a checked scenario.
 pub fn from_setup(py: Python<'_>, origin: &str, e: &SetupError) -> PyErr {
     scenario_error(py, format!("{origin}: {e}"), &[])

@@ -155,11 +155,11 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, paths: Vec<String>) -> PyResul
     let origin = &scenario.origin;
     let s = outcome.map_err(|e| match &e {
         SensitivityError::Unsupported { .. } => PyValueError::new_err(e.to_string()),
-        SensitivityError::Scenario { field, value, rule } => errors::from_problem(py, origin, field, value, rule),
         SensitivityError::Setup(s) => errors::from_setup(py, origin, s),
         SensitivityError::Failed { t, .. } => {
             errors::solver_error(py, format!("{origin}: {e}"), "sensitivity_run", Some(*t), py.None())
         }
+        // What the differentiated model does not cover (the error is non-exhaustive).
         _ => errors::from_message(py, origin, &e.to_string()),
     })?;
     let (n, c, k) = (s.len(), COLUMNS.len(), s.directions.len());

@@ -54,10 +54,6 @@ def test_bad_paths_and_options_are_refused_with_the_reason():
         sedof.run("quick-release", sensitivities=["muscle.closure.kappa"])
     with pytest.raises(ValueError, match=r"muscle\.nope"):
         sedof.run("quick-release", sensitivities=["muscle.nope"])
-    gearing = sedof.Scenario.load("quick-release").set("muscle.closure", {"type": "gearing", "kappa": 0.2})
-    with pytest.raises(sedof.ScenarioError, match="gearing") as refused:
-        sedof.run(gearing, sensitivities=["muscle.f_ae_max"])
-    assert [p[:2] for p in refused.value.problems] == [("muscle.closure.kappa", "0.2")]
     with pytest.raises(ValueError, match="at least one"):
         sedof.run("quick-release", sensitivities=[])
     with pytest.raises(ValueError, match="summary"):
