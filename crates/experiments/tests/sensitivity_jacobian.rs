@@ -78,6 +78,15 @@ fn prepare_with(
 /// sensitivity Jacobian and central differences (relative step `step`), relative to the
 /// column's largest entry; the worst column's.
 fn jacobian_mismatch(p: &Prepared, step: f64) -> f64 {
+    let sym = |x: f64, _: f64, _: f64| (x + step * x.abs(), x - step * x.abs());
+    column_mismatch(p, &sym, false).into_iter().fold(0.0, f64::max)
+}
+
+/// Per Jacobian column, the largest difference between the sensitivity Jacobian and the
+/// differences between the residuals at `points(x, lower, upper) = (hi, lo)`, relative
+/// to the column's largest entry (of the sensitivities with `of_sensitivities`, else of
+/// the differences), over all records at the start values.
+fn column_mismatch(p: &Prepared, points: &dyn Fn(f64, f64, f64) -> (f64, f64), of_sensitivities: bool) -> Vec<f64> {
     let control = Control::default();
     let x: Vec<f64> = p.params.iter().map(|q| q.start).collect();
     let paths: Vec<&str> = p.params.iter().map(|q| q.path.as_str()).collect();
@@ -85,22 +94,23 @@ fn jacobian_mismatch(p: &Prepared, step: f64) -> f64 {
     for c in &p.cases {
         let v = with_params(&c.scenario, &p.params, &x).unwrap();
         let js = case_jacobian(&v, c.lift_off, &c.data, &paths, &control).unwrap();
-        for k in 0..x.len() {
-            let h = step * x[k].abs();
+        for (k, q) in p.params.iter().enumerate() {
+            let (hi, lo) = points(x[k], q.lower, q.upper);
+            assert!(hi > x[k] && lo < x[k], "{}: the start is inside its bounds", q.path);
             let (mut a, mut b) = (x.clone(), x.clone());
-            a[k] += h;
-            b[k] -= h;
+            a[k] = hi;
+            b[k] = lo;
             let ra = case_residuals(c, &p.params, &a, &control).unwrap();
             let rb = case_residuals(c, &p.params, &b, &control).unwrap();
             assert_eq!(ra.len(), js.len());
             for i in 0..js.len() {
-                let fd = (ra[i] - rb[i]) / (2.0 * h);
-                big[k] = big[k].max(fd.abs());
+                let fd = (ra[i] - rb[i]) / (hi - lo);
+                big[k] = big[k].max(if of_sensitivities { js[i][k] } else { fd }.abs());
                 worst[k] = worst[k].max((js[i][k] - fd).abs());
             }
         }
     }
-    worst.iter().zip(&big).fold(0.0, |m, (w, b)| m.max(w / b))
+    worst.iter().zip(&big).map(|(w, b)| w / b).collect()
 }
 
 /// The parameters of the concentric fit in docs/experiments.md.
@@ -148,25 +158,7 @@ fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits(
         true,
     );
     // The two gearing fits (kappa vs C.1): at kappa = 0.2, their start.
-    let gear = [r#"muscle.closure={"type":"gearing","kappa":0.2}"#];
-    let gearing5 = prepare_with(
-        "scenarios/guenther2007",
-        records(&d, "concentric", &[]),
-        &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "activation_dynamics.tau_act", "muscle.closure.kappa"],
-        &["muscle.r_pde=0.001:0.5", "muscle.closure.kappa=0:0.9"],
-        true,
-        false,
-        &gear,
-    );
-    let gearing4 = prepare_with(
-        "scenarios/guenther2007",
-        records(&d, "concentric", &[]),
-        &["muscle.f_ae_max", "muscle.d_pde_max", "activation_dynamics.tau_act", "muscle.closure.kappa"],
-        &["muscle.closure.kappa=0:0.9", "muscle.d_pde_max=100:1000000", "muscle.f_ae_max=3:300"],
-        true,
-        false,
-        &gear,
-    );
+    let (gearing5, gearing4) = (gearing(&d, 5, true), gearing(&d, 4, true));
     // The differences need their own step: large enough for the tolerance-level noise,
     // small enough for the kinks (the bell law's |x|^1.4 at l_opt, a change of the
     // nearest segment of a quick-release trajectory), where they converge only linearly.
@@ -198,6 +190,30 @@ fn quick_release(d: &Path, tight: bool) -> Prepared {
     )
 }
 
+/// The two gearing fits of docs/experiments.md ("kappa from data"), with `R_PDE` free
+/// (`free = 5` parameters) or at the paper's 0.01 (4), from kappa = 0.2.
+fn gearing(d: &Path, free: usize, tight: bool) -> Prepared {
+    let gear = [r#"muscle.closure={"type":"gearing","kappa":0.2}"#];
+    let (params, bounds): (&[&str], &[&str]) = if free == 5 {
+        (
+            &[
+                "muscle.f_ae_max",
+                "muscle.d_pde_max",
+                "muscle.r_pde",
+                "activation_dynamics.tau_act",
+                "muscle.closure.kappa",
+            ],
+            &["muscle.r_pde=0.001:0.5", "muscle.closure.kappa=0:0.9"],
+        )
+    } else {
+        (
+            &["muscle.f_ae_max", "muscle.d_pde_max", "activation_dynamics.tau_act", "muscle.closure.kappa"],
+            &["muscle.closure.kappa=0:0.9", "muscle.d_pde_max=100:1000000", "muscle.f_ae_max=3:300"],
+        )
+    };
+    prepare_with("scenarios/guenther2007", records(d, "concentric", &[]), params, bounds, tight, false, &gear)
+}
+
 /// The fit's finite-difference rule (`fd_points`) at the default tolerances, against the
 /// sensitivities, on the quick releases at their start values. With the former relative
 /// step of 1e-3 the nearest-point distance changes its nearest segment inside the
@@ -207,39 +223,16 @@ fn quick_release(d: &Path, tight: bool) -> Prepared {
 fn the_fits_finite_differences_match_the_sensitivities_on_the_quick_releases() {
     let Some(d) = data_dir() else { return };
     let p = quick_release(&d, false);
-    let control = Control::default();
-    let x: Vec<f64> = p.params.iter().map(|q| q.start).collect();
-    let paths: Vec<&str> = p.params.iter().map(|q| q.path.as_str()).collect();
-    let (mut worst, mut big) = (vec![0.0_f64; x.len()], vec![0.0_f64; x.len()]);
-    for c in &p.cases {
-        let v = with_params(&c.scenario, &p.params, &x).unwrap();
-        let js = case_jacobian(&v, c.lift_off, &c.data, &paths, &control).unwrap();
-        for (k, q) in p.params.iter().enumerate() {
-            let (hi, lo) = fd_points(x[k], q.lower, q.upper);
-            assert!(hi > x[k] && lo < x[k], "{}: the start is inside its bounds", q.path);
-            let (mut a, mut b) = (x.clone(), x.clone());
-            a[k] = hi;
-            b[k] = lo;
-            let ra = case_residuals(c, &p.params, &a, &control).unwrap();
-            let rb = case_residuals(c, &p.params, &b, &control).unwrap();
-            assert_eq!(ra.len(), js.len());
-            for i in 0..js.len() {
-                let fd = (ra[i] - rb[i]) / (hi - lo);
-                big[k] = big[k].max(js[i][k].abs());
-                worst[k] = worst[k].max((js[i][k] - fd).abs());
-            }
-        }
-    }
-    for (k, q) in p.params.iter().enumerate() {
-        let e = worst[k] / big[k];
+    let errors = column_mismatch(&p, &fd_points, true);
+    for (q, e) in p.params.iter().zip(errors) {
         eprintln!("{}: finite differences vs sensitivities {e:.2e}", q.path);
         assert!(e < 5e-4, "{}: the fit's finite differences are off by {e:e} of the column", q.path);
     }
 }
 
-/// Every fit command of docs/experiments.md but the two gearing ones (which have no
-/// sensitivities), with both gradients: the fitted values agree to 1e-3 relative (the
-/// quick-release fit's `r_pde` missed it by 5.4e-3 with the former step of 1e-3).
+/// Every fit command of docs/experiments.md with both gradients: the fitted values agree
+/// to 1e-3 relative (the quick-release fit's `r_pde` missed it by 5.4e-3 with the former
+/// step of 1e-3).
 #[test]
 fn the_documented_fits_give_the_same_values_with_both_gradients() {
     let Some(d) = data_dir() else { return };
@@ -280,6 +273,8 @@ fn the_documented_fits_give_the_same_values_with_both_gradients() {
             ),
             Weights::Noise,
         ),
+        ("gearing, 5 parameters", gearing(&d, 5, false), Weights::Equal),
+        ("gearing, 4 parameters", gearing(&d, 4, false), Weights::Equal),
     ];
     for (name, p, weights) in fits {
         let run = |gradient| {
@@ -294,7 +289,9 @@ fn the_documented_fits_give_the_same_values_with_both_gradients() {
             f.gradient
         );
         for (a, b) in s.params.iter().zip(&f.params) {
-            let rel = (a.value - b.value).abs() / a.value.abs();
+            // Both gearing fits put kappa on its bound, 0, with both gradients.
+            let rel =
+                if a.value == b.value { 0.0 } else { (a.value - b.value).abs() / a.value.abs().max(b.value.abs()) };
             eprintln!("{name}: {} {} vs {} ({rel:.1e})", a.param.path, a.value, b.value);
             assert!(rel < 1e-3, "{name}: {}: {} vs {} ({rel:e})", a.param.path, a.value, b.value);
         }
