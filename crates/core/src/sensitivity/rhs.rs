@@ -219,6 +219,13 @@ fn gearing<R: Real>(lp: &Lifted<'_, R>, mech: &Mech<R>, kappa: R, v_m: R, f_m0: 
     Forces { v_m, v_se, v_ae, f_m, f_se: f_m, f_ae, f_pde: g - f_ae, d_pde: lp.d_pde(g), d_se: z }
 }
 
+/// [`snapshot`] out of line, for the cold places (samples, jumps): the inlined body stays
+/// in the integrator's right-hand side only, once per number of directions.
+#[inline(never)]
+pub(crate) fn snapshot_at<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, phr: &PhaseR<R>, t: R, y: &[R]) -> Snap<R> {
+    snapshot(lp, ph, phr, t, y)
+}
+
 /// `dy/dt` of [`snapshot`], written into `dy` (`Problem::rhs` over `R`).
 #[inline(always)]
 pub(crate) fn derivative<R: Real>(lp: &Lifted<'_, R>, lay: &Layout, s: &Snap<R>, dy: &mut [R]) {

@@ -21,7 +21,7 @@ use super::lifted::Lifted;
 use super::output::{ErrorControl, Sensitivities, COLUMNS};
 use super::params::{directions, Direction, Field};
 use super::real::Real;
-use super::rhs::{derivative, snapshot, Snap};
+use super::rhs::{derivative, snapshot, snapshot_at, Snap};
 use super::times::time_fields;
 use crate::integrate::Control;
 use crate::laws::SerialElastic;
@@ -337,7 +337,7 @@ impl<const K: usize> Runner<'_, K> {
     }
 
     fn rhs(&self, ph: &Phase, t: f64, y: &[Dual<K>], dy: &mut [Dual<K>]) {
-        let s = snapshot(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
+        let s = snapshot_at(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
         derivative(&self.lp, &ph.layout, &s, dy);
     }
 
@@ -358,7 +358,7 @@ impl<const K: usize> Runner<'_, K> {
         let (lo, ln) = (&old.layout, &new.layout);
         // The jump map along the moving stop time (`G_τ dτ/dp` with `G_y`, `G_p`): the old
         // phase evaluated at the stop time over `R`.
-        let s = snapshot(&self.lp, old, &self.lp.phase(old), self.lp.stop_time(t), &shifted);
+        let s = snapshot_at(&self.lp, old, &self.lp.phase(old), self.lp.stop_time(t), &shifted);
         if let (Some(a), Some(b)) = (lo.act, ln.act) {
             out[b] = shifted[a];
         }
@@ -400,7 +400,7 @@ impl<const K: usize> Runner<'_, K> {
     }
 
     fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
-        let s = snapshot(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
+        let s = snapshot_at(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
         self.rows.push((tk, row(&s, ph, y)));
         self.k += 1;
     }
