@@ -14,6 +14,7 @@
 mod closure_laws;
 mod dopri;
 mod dual;
+mod energy;
 mod error;
 mod lifted;
 mod output;

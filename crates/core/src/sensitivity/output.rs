@@ -2,11 +2,48 @@
 //! per direction, the derivative of every column at every sample.
 
 /// The columns of a run with sensitivities, in order (names as in the CSV and MCAP
-/// outputs, `crate::problem::quantity`): the snapshot quantities and the energy
-/// quadratures that are exact functions of the differentiated state.
-pub const COLUMNS: [&str; 20] = [
-    "q", "u", "l_m", "l_se", "l_ae", "v_m", "v_se", "v_ae", "a_m", "f_m", "f_se", "f_ae", "f_m0", "f_pde", "d_pde",
-    "f_pee", "p_m", "w_ae", "q_pde", "q_h0",
+/// outputs, `crate::problem::quantity`): the snapshot quantities, the powers, the elastic
+/// energies, the work and heat quadratures with the events' work and loss, the heat and
+/// enthalpy rates and the energy balance's residual. Not columns: the optional ratios
+/// (`kappa_eff`, `efficiency`, `se_share`, `ae_efficiency`) and the commanded values
+/// (`cmd_length`, `cmd_force`, `load_velocity`: `l_m`, the clamp force, `v_m`).
+pub const COLUMNS: [&str; 36] = [
+    "q",
+    "u",
+    "l_m",
+    "l_se",
+    "l_ae",
+    "v_m",
+    "v_se",
+    "v_ae",
+    "a_m",
+    "f_m",
+    "f_se",
+    "f_ae",
+    "f_m0",
+    "f_pde",
+    "d_pde",
+    "f_pee",
+    "p_m",
+    "w_ae",
+    "q_pde",
+    "q_h0",
+    "f_sde",
+    "d_se",
+    "p_ae",
+    "p_pde",
+    "p_se",
+    "p_sde",
+    "p_pee",
+    "e_se",
+    "e_pee",
+    "w_m",
+    "q_sde",
+    "q_events",
+    "residual",
+    "h0",
+    "enthalpy_rate",
+    "ae_rate",
 ];
 
 /// What the integrator's error test covers in a run with sensitivities.

@@ -34,6 +34,7 @@ pub(crate) struct Snap<R> {
     pub f_pde: R,
     pub d_pde: R,
     pub f_pee: R,
+    pub f_sde: R,
     pub d_se: R,
 }
 
@@ -100,6 +101,7 @@ pub(crate) fn snapshot<R: Real>(lp: &Lifted<'_, R>, ph: &Phase, phr: &PhaseR<R>,
         f_pde: c.f_pde,
         d_pde: c.d_pde,
         f_pee,
+        f_sde: c.f_sde,
         d_se: c.d_se,
     }
 }
@@ -115,6 +117,7 @@ struct Forces<R> {
     f_ae: R,
     f_pde: R,
     d_pde: R,
+    f_sde: R,
     d_se: R,
 }
 
@@ -136,7 +139,7 @@ fn equilibrium<R: Real>(
     let z = R::cst(0.0);
     let f_ae = f_m0;
     let f_se = lp.f_se(l_se);
-    let (f_m, d_pde, v_se, v_ae, d_se);
+    let (f_m, d_pde, v_se, v_ae, f_sde, d_se);
     let mut v_m = v_m;
     match (*mech, sde) {
         (Mech::ForceClamp { force, .. }, sde) => {
@@ -149,12 +152,12 @@ fn equilibrium<R: Real>(
                 }
                 Some(e) => lp.ae_velocity(e, g, f_ae),
             };
-            (v_se, d_se) = match sde {
+            (v_se, f_sde, d_se) = match sde {
                 Some(sd) => {
                     let d = lp.d_se(sd, f_ae);
-                    ((force - f_se) / d, d)
+                    ((force - f_se) / d, force - f_se, d)
                 }
-                None => (z, z),
+                None => (z, z, z),
             };
             v_m = v_ae + v_se;
         }
@@ -173,7 +176,7 @@ fn equilibrium<R: Real>(
             }
             v_ae = v_m - v_se;
             f_m = f_se;
-            d_se = z;
+            (f_sde, d_se) = (z, z);
         }
         (_, Some(sd)) => {
             // The quadratic of `Problem::equilibrium`, term for term.
@@ -189,12 +192,13 @@ fn equilibrium<R: Real>(
             } else {
                 (disc.sqrt() - p1) / (R::cst(2.0) * p2)
             };
-            f_m = f_se + d_se * v_se;
+            f_sde = d_se * v_se;
+            f_m = f_se + f_sde;
             d_pde = lp.d_pde(f_m);
             v_ae = v_m - v_se;
         }
     }
-    Forces { v_m, v_se, v_ae, f_m, f_se, f_ae, f_pde: d_pde * v_ae, d_pde, d_se }
+    Forces { v_m, v_se, v_ae, f_m, f_se, f_ae, f_pde: d_pde * v_ae, d_pde, f_sde, d_se }
 }
 
 /// The gearing closure (`Problem::gearing`): `F_M` from Eq. (9) at the given velocity or
@@ -216,7 +220,7 @@ fn gearing<R: Real>(lp: &Lifted<'_, R>, mech: &Mech<R>, kappa: R, v_m: R, f_m0: 
     let v_se = kappa * v_m;
     let v_ae = v_m - v_se;
     let f_ae = lp.hill_f_ae(kappa, v_m, f_m0);
-    Forces { v_m, v_se, v_ae, f_m, f_se: f_m, f_ae, f_pde: g - f_ae, d_pde: lp.d_pde(g), d_se: z }
+    Forces { v_m, v_se, v_ae, f_m, f_se: f_m, f_ae, f_pde: g - f_ae, d_pde: lp.d_pde(g), f_sde: z, d_se: z }
 }
 
 /// [`snapshot`] out of line, for the cold places (samples, jumps): the inlined body stays

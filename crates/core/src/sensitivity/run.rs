@@ -17,7 +17,7 @@
 use super::dopri::{self, Dense, Failure, Settings};
 use super::dual::Dual;
 use super::error::SensitivityError;
-use super::lifted::Lifted;
+use super::lifted::{Lifted, Mech};
 use super::output::{ErrorControl, Sensitivities, COLUMNS};
 use super::params::{directions, Direction, Field};
 use super::real::Real;
@@ -145,8 +145,41 @@ fn time_name(sc: &Scenario, f: Field) -> String {
 /// One sample's columns over `Dual<K>`.
 type Row<const K: usize> = [Dual<K>; COLUMNS.len()];
 
-fn row<const K: usize>(s: &Snap<Dual<K>>, ph: &Phase, y: &[Dual<K>]) -> Row<K> {
+/// The energy terms a sample needs beyond the state: the events' work and loss so far
+/// and the elastic energies at the start (`Problem::sample`'s `EventTotals`, `e_se0`,
+/// `e_pee0`), over `Dual<K>`.
+#[derive(Debug, Clone, Copy)]
+struct Energies<const K: usize> {
+    work: Dual<K>,
+    loss: Dual<K>,
+    e_se0: Dual<K>,
+    e_pee0: Dual<K>,
+}
+
+/// One sample's columns (`Problem::sample`'s quantities, in the order of [`COLUMNS`]).
+fn row<const K: usize>(
+    lp: &Lifted<'_, Dual<K>>,
+    s: &Snap<Dual<K>>,
+    ph: &Phase,
+    y: &[Dual<K>],
+    e: &Energies<K>,
+) -> Row<K> {
     let l = &ph.layout;
+    let z = Dual::cst(0.0);
+    let p_m = s.f_m * s.v_m;
+    let p_ae = s.f_ae * s.v_ae;
+    let p_pde = s.d_pde * s.v_ae * s.v_ae;
+    let p_sde = s.d_se * s.v_se * s.v_se;
+    // Under gearing the SE's work is a state (the law does not set the force).
+    let (p_se, e_se) = match l.w_se {
+        Some(i) => (s.f_m * s.v_se, y[i]),
+        None => (s.f_se * s.v_se, lp.e_se(s.l_se)),
+    };
+    let e_pee = lp.e_pee(s.l_ae);
+    let w_m = y[l.w_m] + e.work;
+    let q_sde = l.q_sde.map_or(z, |i| y[i]);
+    let residual = w_m - (y[l.w_ae] + y[l.q_pde] + q_sde + (e_se - e.e_se0) + (e_pee - e.e_pee0) + e.loss);
+    let h0 = lp.h0 * s.f_m0;
     [
         s.q,
         s.u,
@@ -164,10 +197,26 @@ fn row<const K: usize>(s: &Snap<Dual<K>>, ph: &Phase, y: &[Dual<K>]) -> Row<K> {
         s.f_pde,
         s.d_pde,
         s.f_pee,
-        s.f_m * s.v_m,
+        p_m,
         y[l.w_ae],
         y[l.q_pde],
         y[l.q_h0],
+        s.f_sde,
+        s.d_se,
+        p_ae,
+        p_pde,
+        p_se,
+        p_sde,
+        s.f_pee * s.v_ae,
+        e_se,
+        e_pee,
+        w_m,
+        q_sde,
+        e.loss,
+        residual,
+        h0,
+        -p_m + p_pde + p_sde + h0,
+        -p_ae + h0,
     ]
 }
 
@@ -175,7 +224,13 @@ struct Runner<'a, const K: usize> {
     p: &'a Problem,
     lp: Lifted<'a, Dual<K>>,
     control: &'a Control,
-    rows: Vec<(f64, Row<K>)>,
+    /// Sample times, values and derivatives, in the layout of [`Sensitivities`], written as
+    /// the samples come (`n_grid` samples).
+    t: Vec<f64>,
+    values: Vec<f64>,
+    derivatives: Vec<f64>,
+    /// Each direction's unit for error control (derivatives are divided by it).
+    scales: [f64; K],
     n_grid: u64,
     rate: f64,
     grid_tol: f64,
@@ -183,6 +238,7 @@ struct Runner<'a, const K: usize> {
     steps: u64,
     attempts: u64,
     errors: ErrorControl,
+    energies: Energies<K>,
 }
 
 fn run_k<const K: usize>(
@@ -201,21 +257,39 @@ fn run_k<const K: usize>(
     };
     let lp = Lifted::<Dual<K>>::new(p, sc, &lanes);
     let rate = p.output_rate();
+    let n_grid = grid_count(p.duration(), rate);
     let mut r = Runner {
         p,
         lp,
         control,
-        rows: Vec::with_capacity(p.sample_count() as usize),
-        n_grid: grid_count(p.duration(), rate),
+        t: Vec::with_capacity(n_grid as usize),
+        values: Vec::with_capacity(n_grid as usize * COLUMNS.len()),
+        derivatives: vec![0.0; K * n_grid as usize * COLUMNS.len()],
+        scales: std::array::from_fn(|k| dirs.get(k).map_or(1.0, |d| d.scale)),
+        n_grid,
         rate,
         grid_tol: 1e-6 / rate,
         k: 0,
         steps: 0,
         attempts: 0,
         errors,
+        energies: Energies {
+            work: Dual::cst(0.0),
+            loss: Dual::cst(0.0),
+            e_se0: Dual::cst(0.0),
+            e_pee0: Dual::cst(0.0),
+        },
     };
     let (ph0, y0) = p.initial();
     let y0 = initial_state(&r.lp, p, sc, &ph0, y0, &lanes);
+    // `Problem`'s e_se0 and e_pee0 over `Dual<K>` (0 under gearing, where W_SE is a state).
+    let l_se0 = y0[ph0.layout.l_se.expect("every protocol starts kinematic")];
+    if let Mech::Kinematic { l0, .. } = r.lp.phase(&ph0).mech {
+        r.energies.e_pee0 = r.lp.e_pee(l0 - l_se0).with_re(p.e_pee0());
+    }
+    if ph0.layout.w_se.is_none() {
+        r.energies.e_se0 = r.lp.e_se(l_se0).with_re(p.e_se0());
+    }
     let mut ph = p.phase_at(0.0);
     let mut y = r.jump(&ph0, &ph, 0.0, &y0, [0.0; K]);
     let mut t = 0.0;
@@ -240,23 +314,14 @@ fn run_k<const K: usize>(
         ph = new;
         t = stop;
     }
-    let nc = COLUMNS.len();
-    let n = r.rows.len();
-    let mut values = Vec::with_capacity(n * nc);
-    let mut derivatives = vec![0.0; dirs.len() * n * nc];
-    for (i, (_, row)) in r.rows.iter().enumerate() {
-        values.extend(row.iter().map(|d| d.re));
-        for (k, d) in dirs.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                derivatives[(k * n + i) * nc + c] = v.eps[k] / d.scale;
-            }
-        }
-    }
+    debug_assert_eq!(r.t.len() as u64, r.n_grid, "every grid point is sampled");
+    // A chunk of fewer directions than K (K = 8 for 7) leaves lanes unused.
+    r.derivatives.truncate(dirs.len() * r.t.len() * COLUMNS.len());
     Ok(Sensitivities {
         directions: dirs.iter().map(|d| d.name.clone()).collect(),
-        t: r.rows.iter().map(|(t, _)| *t).collect(),
-        values,
-        derivatives,
+        t: r.t,
+        values: r.values,
+        derivatives: r.derivatives,
         steps: r.steps,
     })
 }
@@ -342,7 +407,10 @@ impl<const K: usize> Runner<'_, K> {
     }
 
     /// The state after the stop time `t` with the jump condition for a moving `t`.
-    fn jump(&self, old: &Phase, new: &Phase, t: f64, y: &[Dual<K>], dtau: [f64; K]) -> Vec<Dual<K>> {
+    /// The state after the stop time `t` with the jump condition for a moving `t`; the
+    /// events' work and loss (a length step, a quick release's recoil) are added up as
+    /// `Problem::transition` reports them.
+    fn jump(&mut self, old: &Phase, new: &Phase, t: f64, y: &[Dual<K>], dtau: [f64; K]) -> Vec<Dual<K>> {
         let moving = dtau.iter().any(|d| *d != 0.0);
         let mut shifted = y.to_vec();
         if moving {
@@ -373,15 +441,30 @@ impl<const K: usize> Runner<'_, K> {
             out[b] = shifted[a];
         }
         match self.lp.mechanics(new) {
-            super::lifted::Mech::Kinematic { l0, .. } => out[ln.l_se.expect("kinematic")] = s.l_se + (l0 - s.l_m),
-            super::lifted::Mech::ForceClamp { .. } => {
-                out[ln.l_ae.expect("clamp")] = s.l_ae;
-                // A damped or geared SE keeps its length through the force step.
-                if let Some(i) = ln.l_se {
-                    out[i] = s.l_se;
+            Mech::Kinematic { l0, .. } => {
+                let delta = l0 - s.l_m;
+                let l_se = s.l_se + delta;
+                out[ln.l_se.expect("kinematic")] = l_se;
+                if delta.re != 0.0 && self.p.length_step_at(t).is_some() {
+                    self.energies.work = self.energies.work + (self.lp.e_se(l_se) - self.lp.e_se(s.l_se));
                 }
             }
-            super::lifted::Mech::Inertial { .. } => {
+            Mech::ForceClamp { force, l_se: l_clamp } => {
+                out[ln.l_ae.expect("clamp")] = s.l_ae;
+                match ln.l_se {
+                    // A damped or geared SE keeps its length through the force step.
+                    Some(i) => out[i] = s.l_se,
+                    // The recoil: the load does F · Δl_SE of work, the rest of ΔE_SE is lost.
+                    None if old.mech.kind() != new.mech.kind() => {
+                        let work = force * (l_clamp - s.l_se);
+                        let e = &mut self.energies;
+                        e.work = e.work + work;
+                        e.loss = e.loss + (work - (self.lp.e_se(l_clamp) - self.lp.e_se(s.l_se)));
+                    }
+                    None => {}
+                }
+            }
+            Mech::Inertial { .. } => {
                 out[ln.l_m.expect("inertial")] = s.l_m;
                 out[ln.v_m.expect("inertial")] = s.v_m;
                 out[ln.l_se.expect("inertial")] = s.l_se;
@@ -401,7 +484,16 @@ impl<const K: usize> Runner<'_, K> {
 
     fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
         let s = snapshot_at(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
-        self.rows.push((tk, row(&s, ph, y)));
+        let row = row(&self.lp, &s, ph, y, &self.energies);
+        let (i, n, nc) = (self.t.len(), self.n_grid as usize, COLUMNS.len());
+        self.t.push(tk);
+        self.values.extend(row.iter().map(|d| d.re));
+        for (k, scale) in self.scales.iter().enumerate() {
+            let out = &mut self.derivatives[(k * n + i) * nc..][..nc];
+            for (o, v) in out.iter_mut().zip(&row) {
+                *o = v.eps[k] / scale;
+            }
+        }
         self.k += 1;
     }
 

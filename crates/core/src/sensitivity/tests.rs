@@ -108,7 +108,19 @@ fn column_of_run(sc: &Scenario, col: &str) -> Vec<f64> {
             "f_m" => s.state.f_m,
             "v_m" => s.state.v_m,
             "l_se" => s.state.l_se,
+            "f_sde" => s.state.f_sde,
             "q_pde" => s.q_pde,
+            "p_se" => s.p_se,
+            "p_sde" => s.p_sde,
+            "p_pee" => s.p_pee,
+            "e_se" => s.e_se,
+            "e_pee" => s.e_pee,
+            "w_m" => s.w_m,
+            "q_sde" => s.q_sde,
+            "q_events" => s.q_events,
+            "residual" => s.residual,
+            "enthalpy_rate" => s.enthalpy_rate,
+            "ae_rate" => s.ae_rate,
             other => panic!("{other}"),
         })
         .collect()
@@ -361,6 +373,52 @@ fn moving_a_shared_or_initial_stop_time_is_refused() {
     let sc = shipped("quick-release").with_sets(&[r#"activation={"type":"steps","points":[[0,0],[0.2,1]]}"#]).unwrap();
     let e = run(&sc, &["protocol.release"], &Control::default()).unwrap_err().to_string();
     assert!(e.contains("protocol.release: 0.2 s coincides with activation.points.1.0"), "{e}");
+}
+
+/// The energy columns: the recoil's work and loss at an isotonic release and the length
+/// steps' work (events), the SE energy and power (a state under gearing), the serial
+/// damper's force and heat, the PEE's energy and power, the enthalpy rates; the energy
+/// balance's residual stays zero to the tolerance, and so does its derivative.
+#[test]
+fn energy_columns_match_central_differences() {
+    let sc = tight(&shipped("isotonic-clamp"));
+    check_against_differences(
+        &sc,
+        &["protocol.force", "muscle.serial.stiffness"],
+        &["w_m", "q_events", "e_se"],
+        1e-5,
+        1e-5,
+    );
+    // A later release of the steady muscle only shifts the clamp's work (the recoil's
+    // loss and the rates stay); the rates do not depend on the SE under the clamp.
+    check_against_differences(&sc, &["protocol.release"], &["w_m"], 1e-5, 1e-5);
+    check_against_differences(&sc, &["protocol.force"], &["enthalpy_rate", "ae_rate"], 1e-5, 1e-5);
+    let sc = tight(&shipped("length-steps"));
+    check_against_differences(
+        &sc,
+        &["protocol.steps.0.1", "protocol.steps.1.0", "muscle.serial.stiffness"],
+        &["w_m", "e_se"],
+        1e-5,
+        1e-5,
+    );
+    let sc = tight(&shipped("quick-release").with_sets(&[GEARING]).unwrap());
+    check_against_differences(&sc, &["muscle.closure.kappa", "protocol.mass"], &["e_se", "p_se", "w_m"], 1e-5, 1e-5);
+    let sc = tight(&shipped("quick-release-serial-damping").with_sets(&["activation=0.5"]).unwrap());
+    check_against_differences(&sc, &["muscle.serial_damping.d_se_max"], &["f_sde", "p_sde", "q_sde"], 1e-5, 1e-5);
+    let sc = tight(&shipped("passive-stretch-pee"));
+    let pee: Vec<String> = ["stiffness", "slack_length"].iter().map(|k| format!("muscle.parallel.{k}")).collect();
+    let pee: Vec<&str> = pee.iter().map(String::as_str).collect();
+    check_against_differences(&sc, &pee, &["e_pee", "p_pee"], 1e-5, 1e-5);
+    // The residual: zero to the tolerance, its derivatives too (relative to W_M's).
+    for name in ["isotonic-clamp", "length-steps", "passive-stretch-pee"] {
+        let sc = tight(&shipped(name));
+        let path = if name == "passive-stretch-pee" { "muscle.parallel.stiffness" } else { "muscle.serial.stiffness" };
+        let s = run(&sc, &[path], &Control::default()).unwrap();
+        let (w, r) = (Sensitivities::column("w_m").unwrap(), Sensitivities::column("residual").unwrap());
+        let big = s.derivative_series(0, w).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let worst = s.derivative_series(0, r).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        assert!(big > 0.0 && worst <= 1e-6 * big, "{name}: d residual {worst:e} vs d W_M {big:e}");
+    }
 }
 
 /// The state-only error test takes fewer steps and still gives the derivatives to the
