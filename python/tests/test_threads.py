@@ -58,12 +58,13 @@ def test_the_gil_is_released_while_runs_go_on():
     t = threading.Thread(target=tick)
     t.start()
     started = time.perf_counter()
-    sedof.run_many(ramps(40), threads=2)
-    sedof.run("cycles-1s" if "cycles-1s" in sedof.scenarios() else "isometric-tetanus")
+    # Long enough to see on a fast machine too: repeat the batch for at least 0.2 s.
+    while time.perf_counter() - started < 0.2:
+        sedof.run_many(ramps(40), threads=2)
+        sedof.run("cycles-1s" if "cycles-1s" in sedof.scenarios() else "isometric-tetanus")
     ended = time.perf_counter()
     stop.set()
     t.join()
     during = [x for x in ticks if started < x < ended]
     # A Python thread that held no GIL for the run's length would tick about once a ms.
-    assert ended - started > 0.05, "the runs are long enough to see"
     assert len(during) > 0.3 * (ended - started) / 0.001, (len(during), ended - started)
