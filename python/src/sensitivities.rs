@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyImportError, PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
 use sedof_core::integrate::Control;
-use sedof_core::sensitivity::{self, Sensitivities, SensitivityError, COLUMNS};
+use sedof_core::sensitivity::{self, SensitivityError, COLUMNS};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -29,7 +29,7 @@ pub struct PySensitivities {
 
 /// The index of a column, or a `KeyError` naming the columns there are.
 fn column_index(name: &str) -> PyResult<usize> {
-    Sensitivities::column(name).ok_or_else(|| {
+    COLUMNS.iter().position(|c| *c == name).ok_or_else(|| {
         PyKeyError::new_err(format!(
             "column {name:?}: not a column of a run with sensitivities ({})",
             COLUMNS.join(", ")
@@ -94,7 +94,7 @@ impl PySensitivities {
     }
 
     fn __contains__(&self, name: &str) -> bool {
-        Sensitivities::column(name).is_some()
+        COLUMNS.contains(&name)
     }
 
     /// Number of samples.

@@ -74,9 +74,12 @@ pub fn sensitivity_support(scenario: &Value, paths: &[&str]) -> Result<(), Strin
     sensitivity::check(&sc, &dirs).map_err(|e| e.to_string())
 }
 
+/// The columns a record's comparison reads.
+const TRACE: [&str; 2] = ["f_m", "v_m"];
+
 fn trace_of(s: &Sensitivities) -> (Vec<TracePoint>, usize, usize) {
-    let f = Sensitivities::column("f_m").expect("column");
-    let v = Sensitivities::column("v_m").expect("column");
+    let f = s.column("f_m").expect("column");
+    let v = s.column("v_m").expect("column");
     let pts = (0..s.len()).map(|i| TracePoint { t: s.t[i], f_m: s.value(i, f), v_m: s.value(i, v) }).collect();
     (pts, f, v)
 }
@@ -121,7 +124,8 @@ pub fn case_residuals_and_jacobian(
             dirs.iter().map(|d| d.weights.iter().filter(|(f, _)| *f == Field::Release).map(|(_, w)| w).sum()).collect();
         (sc, d)
     };
-    let s = sensitivity::run_with(&run_sc, &dirs, control, ErrorControl::State).map_err(|e| format!("{name}: {e}"))?;
+    let s = sensitivity::run_columns(&run_sc, &dirs, control, ErrorControl::State, &TRACE)
+        .map_err(|e| format!("{name}: {e}"))?;
     let (trace, fc, vc) = trace_of(&s);
     let mut cols = Vec::with_capacity(paths.len());
     for (k, dt) in d_release.iter().enumerate() {
@@ -168,7 +172,8 @@ fn lift_off_derivative(sc: &Scenario, dirs: &[Direction], control: &Control) -> 
             ..d.clone()
         })
         .collect();
-    let s = sensitivity::run_with(&iso, &iso_dirs, control, ErrorControl::State).map_err(|e| e.to_string())?;
+    let s =
+        sensitivity::run_columns(&iso, &iso_dirs, control, ErrorControl::State, &TRACE).map_err(|e| e.to_string())?;
     let (trace, fc, _) = trace_of(&s);
     let weight = mass * gravity;
     let k = trace.iter().position(|p| p.f_m >= weight).ok_or("the isometric force never reaches the weight")?;

@@ -14,6 +14,14 @@ pub enum SensitivityError {
         /// Why not, and what is supported instead.
         reason: String,
     },
+    /// A column asked for is not one of `COLUMNS`.
+    #[error("column {name:?}: not a column of a run with sensitivities ({known})")]
+    Column {
+        /// The name asked for.
+        name: String,
+        /// The columns there are.
+        known: String,
+    },
     /// The problem cannot be set up (e.g. no initial equilibrium).
     #[error(transparent)]
     Setup(#[from] SetupError),

@@ -31,4 +31,4 @@ pub use error::SensitivityError;
 pub use output::{ErrorControl, Sensitivities, COLUMNS};
 pub use params::{directions, field_of, Direction, Field};
 pub use real::Real;
-pub use run::{check, run, run_directions, run_with};
+pub use run::{check, run, run_columns, run_directions, run_with};

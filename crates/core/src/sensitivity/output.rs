@@ -65,11 +65,13 @@ pub enum ErrorControl {
 pub struct Sensitivities {
     /// Direction names (the scenario paths), in the order asked.
     pub directions: Vec<String>,
+    /// The columns computed (all of [`COLUMNS`], or those asked for), in this order.
+    pub columns: Vec<&'static str>,
     /// Sample times in s (the output grid).
     pub t: Vec<f64>,
-    /// `values[i * COLUMNS.len() + c]`: column `c` at sample `i`.
+    /// `values[i * columns.len() + c]`: column `c` at sample `i`.
     pub values: Vec<f64>,
-    /// `derivatives[(k * t.len() + i) * COLUMNS.len() + c]`: d column `c` at sample `i` /
+    /// `derivatives[(k * t.len() + i) * columns.len() + c]`: d column `c` at sample `i` /
     /// d direction `k`.
     pub derivatives: Vec<f64>,
     /// Accepted steps of the augmented integration.
@@ -77,9 +79,9 @@ pub struct Sensitivities {
 }
 
 impl Sensitivities {
-    /// The index of a column by name.
-    pub fn column(name: &str) -> Option<usize> {
-        COLUMNS.iter().position(|c| *c == name)
+    /// The index of a column by name (`None` if it is not one of this run's columns).
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| *c == name)
     }
 
     /// Number of samples.
@@ -94,12 +96,12 @@ impl Sensitivities {
 
     /// Column `c` at sample `i`.
     pub fn value(&self, i: usize, c: usize) -> f64 {
-        self.values[i * COLUMNS.len() + c]
+        self.values[i * self.columns.len() + c]
     }
 
     /// d column `c` at sample `i` / d direction `k`.
     pub fn derivative(&self, k: usize, i: usize, c: usize) -> f64 {
-        self.derivatives[(k * self.t.len() + i) * COLUMNS.len() + c]
+        self.derivatives[(k * self.t.len() + i) * self.columns.len() + c]
     }
 
     /// A whole column over the samples.

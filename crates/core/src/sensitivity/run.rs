@@ -61,18 +61,39 @@ pub fn run_with(
     control: &Control,
     errors: ErrorControl,
 ) -> Result<Sensitivities, SensitivityError> {
+    run_columns(scenario, dirs, control, errors, &COLUMNS)
+}
+
+/// [`run_with`] for some of the [`COLUMNS`] only, in the order given (a fit needs `f_m`
+/// and `v_m`): the samples' other quantities are not computed.
+pub fn run_columns(
+    scenario: &Scenario,
+    dirs: &[Direction],
+    control: &Control,
+    errors: ErrorControl,
+    columns: &[&str],
+) -> Result<Sensitivities, SensitivityError> {
+    let selected = columns
+        .iter()
+        .map(|c| {
+            COLUMNS
+                .iter()
+                .position(|x| x == c)
+                .ok_or_else(|| SensitivityError::Column { name: c.to_string(), known: COLUMNS.join(", ") })
+        })
+        .collect::<Result<Vec<usize>, _>>()?;
     check_supported(scenario, dirs)?;
     let problem = Problem::new(scenario)?;
     let mut out: Option<Sensitivities> = None;
     for chunk in dirs.chunks(8) {
         let part = match chunk.len() {
-            1 => run_k::<1>(&problem, scenario, chunk, control, errors),
-            2 => run_k::<2>(&problem, scenario, chunk, control, errors),
-            3 => run_k::<3>(&problem, scenario, chunk, control, errors),
-            4 => run_k::<4>(&problem, scenario, chunk, control, errors),
-            5 => run_k::<5>(&problem, scenario, chunk, control, errors),
-            6 => run_k::<6>(&problem, scenario, chunk, control, errors),
-            _ => run_k::<8>(&problem, scenario, chunk, control, errors),
+            1 => run_k::<1>(&problem, scenario, chunk, control, errors, &selected),
+            2 => run_k::<2>(&problem, scenario, chunk, control, errors, &selected),
+            3 => run_k::<3>(&problem, scenario, chunk, control, errors, &selected),
+            4 => run_k::<4>(&problem, scenario, chunk, control, errors, &selected),
+            5 => run_k::<5>(&problem, scenario, chunk, control, errors, &selected),
+            6 => run_k::<6>(&problem, scenario, chunk, control, errors, &selected),
+            _ => run_k::<8>(&problem, scenario, chunk, control, errors, &selected),
         }?;
         out = Some(match out {
             None => part,
@@ -156,17 +177,28 @@ struct Energies<const K: usize> {
     e_pee0: Dual<K>,
 }
 
-/// One sample's columns (`Problem::sample`'s quantities, in the order of [`COLUMNS`]).
+/// The first 20 columns are the snapshot's and the state's quadratures; the rest need
+/// the energy terms.
+const SNAPSHOT_COLUMNS: usize = 20;
+
+/// One sample's columns (`Problem::sample`'s quantities, in the order of [`COLUMNS`]);
+/// without `e` only the first [`SNAPSHOT_COLUMNS`] (the rest are left zero).
 fn row<const K: usize>(
     lp: &Lifted<'_, Dual<K>>,
     s: &Snap<Dual<K>>,
     ph: &Phase,
     y: &[Dual<K>],
-    e: &Energies<K>,
+    e: Option<&Energies<K>>,
 ) -> Row<K> {
     let l = &ph.layout;
     let z = Dual::cst(0.0);
     let p_m = s.f_m * s.v_m;
+    let mut row = [z; COLUMNS.len()];
+    row[..SNAPSHOT_COLUMNS].copy_from_slice(&[
+        s.q, s.u, s.l_m, s.l_se, s.l_ae, s.v_m, s.v_se, s.v_ae, s.a_m, s.f_m, s.f_se, s.f_ae, s.f_m0, s.f_pde, s.d_pde,
+        s.f_pee, p_m, y[l.w_ae], y[l.q_pde], y[l.q_h0],
+    ]);
+    let Some(e) = e else { return row };
     let p_ae = s.f_ae * s.v_ae;
     let p_pde = s.d_pde * s.v_ae * s.v_ae;
     let p_sde = s.d_se * s.v_se * s.v_se;
@@ -180,27 +212,7 @@ fn row<const K: usize>(
     let q_sde = l.q_sde.map_or(z, |i| y[i]);
     let residual = w_m - (y[l.w_ae] + y[l.q_pde] + q_sde + (e_se - e.e_se0) + (e_pee - e.e_pee0) + e.loss);
     let h0 = lp.h0 * s.f_m0;
-    [
-        s.q,
-        s.u,
-        s.l_m,
-        s.l_se,
-        s.l_ae,
-        s.v_m,
-        s.v_se,
-        s.v_ae,
-        s.a_m,
-        s.f_m,
-        s.f_se,
-        s.f_ae,
-        s.f_m0,
-        s.f_pde,
-        s.d_pde,
-        s.f_pee,
-        p_m,
-        y[l.w_ae],
-        y[l.q_pde],
-        y[l.q_h0],
+    row[SNAPSHOT_COLUMNS..].copy_from_slice(&[
         s.f_sde,
         s.d_se,
         p_ae,
@@ -217,7 +229,8 @@ fn row<const K: usize>(
         h0,
         -p_m + p_pde + p_sde + h0,
         -p_ae + h0,
-    ]
+    ]);
+    row
 }
 
 struct Runner<'a, const K: usize> {
@@ -231,6 +244,10 @@ struct Runner<'a, const K: usize> {
     derivatives: Vec<f64>,
     /// Each direction's unit for error control (derivatives are divided by it).
     scales: [f64; K],
+    /// Indices into [`COLUMNS`] of the columns kept, and whether any is past the
+    /// snapshot's (the energy terms are computed only then).
+    selected: Vec<usize>,
+    energy_columns: bool,
     n_grid: u64,
     rate: f64,
     grid_tol: f64,
@@ -247,6 +264,7 @@ fn run_k<const K: usize>(
     dirs: &[Direction],
     control: &Control,
     errors: ErrorControl,
+    selected: &[usize],
 ) -> Result<Sensitivities, SensitivityError> {
     let lanes = |f: Field| -> Vec<f64> {
         let mut v = vec![0.0; K];
@@ -263,8 +281,10 @@ fn run_k<const K: usize>(
         lp,
         control,
         t: Vec::with_capacity(n_grid as usize),
-        values: Vec::with_capacity(n_grid as usize * COLUMNS.len()),
-        derivatives: vec![0.0; K * n_grid as usize * COLUMNS.len()],
+        values: Vec::with_capacity(n_grid as usize * selected.len()),
+        derivatives: vec![0.0; K * n_grid as usize * selected.len()],
+        selected: selected.to_vec(),
+        energy_columns: selected.iter().any(|&c| c >= SNAPSHOT_COLUMNS),
         scales: std::array::from_fn(|k| dirs.get(k).map_or(1.0, |d| d.scale)),
         n_grid,
         rate,
@@ -316,9 +336,10 @@ fn run_k<const K: usize>(
     }
     debug_assert_eq!(r.t.len() as u64, r.n_grid, "every grid point is sampled");
     // A chunk of fewer directions than K (K = 8 for 7) leaves lanes unused.
-    r.derivatives.truncate(dirs.len() * r.t.len() * COLUMNS.len());
+    r.derivatives.truncate(dirs.len() * r.t.len() * selected.len());
     Ok(Sensitivities {
         directions: dirs.iter().map(|d| d.name.clone()).collect(),
+        columns: selected.iter().map(|&c| COLUMNS[c]).collect(),
         t: r.t,
         values: r.values,
         derivatives: r.derivatives,
@@ -484,14 +505,14 @@ impl<const K: usize> Runner<'_, K> {
 
     fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
         let s = snapshot_at(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
-        let row = row(&self.lp, &s, ph, y, &self.energies);
-        let (i, n, nc) = (self.t.len(), self.n_grid as usize, COLUMNS.len());
+        let row = row(&self.lp, &s, ph, y, self.energy_columns.then_some(&self.energies));
+        let (i, n, nc) = (self.t.len(), self.n_grid as usize, self.selected.len());
         self.t.push(tk);
-        self.values.extend(row.iter().map(|d| d.re));
+        self.values.extend(self.selected.iter().map(|&c| row[c].re));
         for (k, scale) in self.scales.iter().enumerate() {
             let out = &mut self.derivatives[(k * n + i) * nc..][..nc];
-            for (o, v) in out.iter_mut().zip(&row) {
-                *o = v.eps[k] / scale;
+            for (o, &c) in out.iter_mut().zip(&self.selected) {
+                *o = row[c].eps[k] / scale;
             }
         }
         self.k += 1;

@@ -143,7 +143,7 @@ fn check_with_defaults(sc: &Scenario, paths: &[&str], defaults: &[(&str, f64)], 
         let up = sc.with(path, v0 + h).unwrap();
         let down = sc.with(path, v0 - h).unwrap();
         for col in cols {
-            let c = Sensitivities::column(col).unwrap();
+            let c = sens.column(col).unwrap();
             let (a, b) = (column_of_run(&up, col), column_of_run(&down, col));
             let fd: Vec<f64> = a.iter().zip(&b).map(|(x, y)| (x - y) / (2.0 * h)).collect();
             let mut s = sens.derivative_series(k, c);
@@ -414,7 +414,7 @@ fn energy_columns_match_central_differences() {
         let sc = tight(&shipped(name));
         let path = if name == "passive-stretch-pee" { "muscle.parallel.stiffness" } else { "muscle.serial.stiffness" };
         let s = run(&sc, &[path], &Control::default()).unwrap();
-        let (w, r) = (Sensitivities::column("w_m").unwrap(), Sensitivities::column("residual").unwrap());
+        let (w, r) = (s.column("w_m").unwrap(), s.column("residual").unwrap());
         let big = s.derivative_series(0, w).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let worst = s.derivative_series(0, r).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         assert!(big > 0.0 && worst <= 1e-6 * big, "{name}: d residual {worst:e} vs d W_M {big:e}");
@@ -430,11 +430,33 @@ fn state_only_error_control_takes_fewer_steps_for_the_same_derivatives() {
     let full = run_with(&sc, &dirs, &Control::default(), ErrorControl::Full).unwrap();
     let state = run_with(&sc, &dirs, &Control::default(), ErrorControl::State).unwrap();
     assert!(state.steps < full.steps, "{} vs {} steps", state.steps, full.steps);
-    let v = Sensitivities::column("v_m").unwrap();
+    let v = full.column("v_m").unwrap();
     for (k, d) in dirs.iter().enumerate() {
         let (a, b) = (full.derivative_series(k, v), state.derivative_series(k, v));
         let big = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let err = a.iter().zip(&b).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
         assert!(err < 1e-6 * big, "{}: {err:e} vs {big:e}", d.name);
     }
+}
+
+/// A run for some columns gives exactly those columns of the full run; an unknown column
+/// is refused by name.
+#[test]
+fn a_run_for_some_columns_gives_the_full_runs_numbers() {
+    let sc = shipped("quick-release");
+    let dirs = directions(&["muscle.f_ae_max", "protocol.mass"], &sc).unwrap();
+    let full = run_with(&sc, &dirs, &Control::default(), ErrorControl::State).unwrap();
+    let some = run_columns(&sc, &dirs, &Control::default(), ErrorControl::State, &["v_m", "w_m"]).unwrap();
+    assert_eq!(some.columns, ["v_m", "w_m"]);
+    assert_eq!(full.columns.len(), COLUMNS.len());
+    for name in ["v_m", "w_m"] {
+        let (a, b) = (full.column(name).unwrap(), some.column(name).unwrap());
+        assert_eq!(full.series(a), some.series(b), "{name}");
+        for k in 0..2 {
+            assert_eq!(full.derivative_series(k, a), some.derivative_series(k, b), "{name}");
+        }
+    }
+    assert_eq!(some.column("f_m"), None);
+    let e = run_columns(&sc, &dirs, &Control::default(), ErrorControl::State, &["F_M"]).unwrap_err().to_string();
+    assert!(e.starts_with("column \"F_M\": not a column of a run with sensitivities (q, u,"), "{e}");
 }
