@@ -132,47 +132,72 @@ const ISOMETRIC: [&str; 8] = [
 /// The parameters of the PEE fit in docs/experiments.md.
 const PEE: [&str; 3] = ["muscle.parallel.slack_length", "muscle.parallel.stiffness", "muscle.f_ae_max"];
 
+/// Every fit command of docs/experiments.md (records, parameters, bounds, weights), with
+/// the tight tolerances of the Jacobian check or the scenarios' own.
+fn documented_fits(d: &Path, tight: bool) -> Vec<(&'static str, Prepared, Weights)> {
+    let concentric = || records(d, "concentric", &[]);
+    let isometric = || records(d, "isometric", &[]);
+    let quick = || records(d, "quickrelease", &[]);
+    let guenther = "scenarios/guenther2007";
+    vec![
+        (
+            "concentric",
+            prepare(guenther, concentric(), &CONCENTRIC, &["muscle.r_pde=0.001:0.5"], tight),
+            Weights::Equal,
+        ),
+        (
+            "isometric",
+            prepare(guenther, isometric(), &ISOMETRIC, &["muscle.force_length.l_opt=0.04:0.06"], tight),
+            Weights::Equal,
+        ),
+        ("quick release", quick_release(d, tight), Weights::Equal),
+        (
+            "pee",
+            prepare(
+                "docs/experiments/pee",
+                records(d, "isometric", &["108.dat", "110.dat"]),
+                &PEE,
+                &["muscle.parallel.slack_length=0.045:0.056"],
+                tight,
+            ),
+            Weights::Equal,
+        ),
+        (
+            "joint",
+            prepare(
+                guenther,
+                [concentric(), isometric(), quick()].concat(),
+                &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
+                &["muscle.r_pde=0.001:0.5"],
+                tight,
+            ),
+            Weights::Noise,
+        ),
+        ("gearing, 5 parameters", gearing(d, 5, tight), Weights::Equal),
+        ("gearing, 4 parameters", gearing(d, 4, tight), Weights::Equal),
+    ]
+}
+
 #[test]
 fn sensitivity_jacobians_agree_with_central_differences_for_the_documented_fits() {
     let Some(d) = data_dir() else { return };
-    let concentric = prepare(
-        "scenarios/guenther2007",
-        records(&d, "concentric", &[]),
-        &CONCENTRIC,
-        &["muscle.r_pde=0.001:0.5"],
-        true,
-    );
-    let isometric = prepare(
-        "scenarios/guenther2007",
-        records(&d, "isometric", &[]),
-        &ISOMETRIC,
-        &["muscle.force_length.l_opt=0.04:0.06"],
-        true,
-    );
-    let quick = quick_release(&d, true);
-    let pee = prepare(
-        "docs/experiments/pee",
-        records(&d, "isometric", &["108.dat", "110.dat"]),
-        &PEE,
-        &["muscle.parallel.slack_length=0.045:0.056"],
-        true,
-    );
-    // The two gearing fits (kappa vs C.1): at kappa = 0.2, their start.
-    let (gearing5, gearing4) = (gearing(&d, 5, true), gearing(&d, 4, true));
+    let mut fits = documented_fits(&d, true);
+    let mut take = |name: &str| fits.remove(fits.iter().position(|f| f.0 == name).expect("a documented fit")).1;
     // The differences need their own step: large enough for the tolerance-level noise,
     // small enough for the kinks (the bell law's |x|^1.4 at l_opt, a change of the
     // nearest segment of a quick-release trajectory), where they converge only linearly.
     // Measured worst columns at steps 1e-3 / 1e-4 / 1e-5 / 1e-6: isometric 7.6e-4 /
     // 3.3e-5 / 1.3e-6 / 6.6e-6, concentric 2.6e-6 / 1.2e-7 / 1.2e-7 / 2.7e-7, quick
     // release 9.8e-3 / 4.4e-3 / 5.0e-5 / 2.1e-6, PEE 1.5e-7 / 9.5e-7 / 1.1e-5 / 9.0e-5.
-    for (name, p, step) in [
-        ("isometric", isometric, 1e-5),
-        ("concentric", concentric, 1e-4),
-        ("quick release", quick, 1e-6),
-        ("pee", pee, 1e-3),
-        ("gearing, 5 parameters", gearing5, 1e-4),
-        ("gearing, 4 parameters", gearing4, 1e-4),
+    for (name, step) in [
+        ("isometric", 1e-5),
+        ("concentric", 1e-4),
+        ("quick release", 1e-6),
+        ("pee", 1e-3),
+        ("gearing, 5 parameters", 1e-4),
+        ("gearing, 4 parameters", 1e-4),
     ] {
+        let p = take(name);
         let e = jacobian_mismatch(&p, step);
         eprintln!("{name}: relative mismatch {e:.2e} (step {step:e})");
         assert!(e < 1e-5, "{name}: sensitivity vs central differences {e:e}");
@@ -236,47 +261,7 @@ fn the_fits_finite_differences_match_the_sensitivities_on_the_quick_releases() {
 #[test]
 fn the_documented_fits_give_the_same_values_with_both_gradients() {
     let Some(d) = data_dir() else { return };
-    let concentric = || records(&d, "concentric", &[]);
-    let isometric = || records(&d, "isometric", &[]);
-    let quick = || records(&d, "quickrelease", &[]);
-    let fits = [
-        (
-            "concentric",
-            prepare("scenarios/guenther2007", concentric(), &CONCENTRIC, &["muscle.r_pde=0.001:0.5"], false),
-            Weights::Equal,
-        ),
-        (
-            "isometric",
-            prepare("scenarios/guenther2007", isometric(), &ISOMETRIC, &["muscle.force_length.l_opt=0.04:0.06"], false),
-            Weights::Equal,
-        ),
-        ("quick release", quick_release(&d, false), Weights::Equal),
-        (
-            "pee",
-            prepare(
-                "docs/experiments/pee",
-                records(&d, "isometric", &["108.dat", "110.dat"]),
-                &PEE,
-                &["muscle.parallel.slack_length=0.045:0.056"],
-                false,
-            ),
-            Weights::Equal,
-        ),
-        (
-            "joint",
-            prepare(
-                "scenarios/guenther2007",
-                [concentric(), isometric(), quick()].concat(),
-                &["muscle.f_ae_max", "muscle.d_pde_max", "muscle.r_pde", "muscle.serial.stiffness"],
-                &["muscle.r_pde=0.001:0.5"],
-                false,
-            ),
-            Weights::Noise,
-        ),
-        ("gearing, 5 parameters", gearing(&d, 5, false), Weights::Equal),
-        ("gearing, 4 parameters", gearing(&d, 4, false), Weights::Equal),
-    ];
-    for (name, p, weights) in fits {
+    for (name, p, weights) in documented_fits(&d, false) {
         let run = |gradient| {
             let opts = FitOptions { threads: 2, weights, gradient, ..FitOptions::default() };
             fit::fit(&p.cases, &p.params, &opts).unwrap()

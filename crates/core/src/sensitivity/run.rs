@@ -17,7 +17,7 @@
 use super::dopri::{self, Dense, Failure, Settings};
 use super::dual::Dual;
 use super::error::SensitivityError;
-use super::lifted::{Lifted, Mech};
+use super::lifted::{Lifted, Mech, PhaseR};
 use super::output::{ErrorControl, Sensitivities, COLUMNS};
 use super::params::{directions, Direction, Field};
 use super::real::Real;
@@ -503,8 +503,9 @@ impl<const K: usize> Runner<'_, K> {
         out
     }
 
-    fn sample(&mut self, ph: &Phase, t: f64, tk: f64, y: &[Dual<K>]) {
-        let s = snapshot_at(&self.lp, ph, &self.lp.phase(ph), Dual::cst(t), y);
+    /// Samples grid time `tk` at `t` in phase `ph` (over `R`: `phr`).
+    fn sample(&mut self, ph: &Phase, phr: &PhaseR<Dual<K>>, t: f64, tk: f64, y: &[Dual<K>]) {
+        let s = snapshot_at(&self.lp, ph, phr, Dual::cst(t), y);
         let row = row(&self.lp, &s, ph, y, self.energy_columns.then_some(&self.energies));
         let (i, n, nc) = (self.t.len(), self.n_grid as usize, self.selected.len());
         self.t.push(tk);
@@ -519,16 +520,18 @@ impl<const K: usize> Runner<'_, K> {
     }
 
     fn emit_at_start(&mut self, ph: &Phase, t: f64, y: &[Dual<K>]) {
+        let phr = self.lp.phase(ph);
         while self.k < self.n_grid && self.grid_time(self.k) <= t + self.grid_tol {
             let tk = self.grid_time(self.k);
-            self.sample(ph, tk.max(ph.t0), tk, y);
+            self.sample(ph, &phr, tk.max(ph.t0), tk, y);
         }
     }
 
     fn emit_remaining(&mut self, ph: &Phase, t_end: f64, y: &[Dual<K>]) {
+        let phr = self.lp.phase(ph);
         while self.k < self.n_grid {
             let tk = self.grid_time(self.k);
-            self.sample(ph, t_end, tk, y);
+            self.sample(ph, &phr, t_end, tk, y);
         }
     }
 
@@ -588,8 +591,7 @@ impl<const K: usize> Runner<'_, K> {
                 let ti = tk.clamp(d.t_prev, t);
                 d.at(ti, &mut buf);
                 unpack(&buf, &mut yd);
-                let yk = yd.clone();
-                self.sample(ph, ti, tk, &yk);
+                self.sample(ph, &phr, ti, tk, &yd);
             }
             true
         };
