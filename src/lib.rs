@@ -114,7 +114,22 @@ where
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse_from(args);
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        // Help and version go to stdout, usage errors to stderr (exit 2); a failed write of
+        // either ends like any other failed write.
+        Err(e) => {
+            let c = if e.use_stderr() { code::INVALID } else { code::OK };
+            let printed = e.print();
+            return match (printed, cli::stdout::finish()) {
+                (Err(w), _) if w.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(EXIT_PIPE),
+                (Err(w), _) => failed_stdout(&format!("cannot write to standard output: {}", cli::stdout::plain(&w))),
+                (Ok(()), cli::stdout::Outcome::Closed) => ExitCode::from(EXIT_PIPE),
+                (Ok(()), cli::stdout::Outcome::Failed(msg)) => failed_stdout(&msg),
+                (Ok(()), cli::stdout::Outcome::Written) => ExitCode::from(c as u8),
+            };
+        }
+    };
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let flag = cancel.clone();
@@ -141,18 +156,37 @@ where
         Command::Scenarios(args) => cli::scenarios::run(args),
         Command::Serve(args) => cli::serve::run(args, cancel),
         Command::Schema => {
-            println!(
+            cli::stdout::say!(
                 "{}",
                 serde_json::to_string_pretty(&sedof_core::scenario::schema::schema()).expect("schema is JSON")
             );
             Ok(code::OK)
         }
     };
-    match result {
-        Ok(c) => ExitCode::from(c as u8),
+    let code = match &result {
+        Ok(c) => *c,
         Err(e) => {
             eprintln!("sedof: {e}");
-            ExitCode::from(e.code as u8)
+            e.code
+        }
+    };
+    // A failed write to stdout is an error of its own (exit 1 unless the subcommand already
+    // failed with its code); a closed pipe ends quietly, as SIGPIPE would.
+    match cli::stdout::finish() {
+        cli::stdout::Outcome::Written => ExitCode::from(code as u8),
+        cli::stdout::Outcome::Closed => ExitCode::from(if code == code::OK { EXIT_PIPE } else { code as u8 }),
+        cli::stdout::Outcome::Failed(msg) => {
+            eprintln!("sedof: {msg}");
+            ExitCode::from(if code == code::OK { code::RUNTIME as u8 } else { code as u8 })
         }
     }
+}
+
+/// Exit code after the reader of stdout went away (128 + SIGPIPE, what a shell reports
+/// for a process that SIGPIPE ended).
+const EXIT_PIPE: u8 = 141;
+
+fn failed_stdout(msg: &str) -> ExitCode {
+    eprintln!("sedof: {msg}");
+    ExitCode::from(code::RUNTIME as u8)
 }

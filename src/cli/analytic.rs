@@ -12,6 +12,7 @@
 //! kappa 0.2, 1000 N·s/m, R_PDE 0).
 
 use super::load;
+use crate::cli::stdout::say;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -74,21 +75,25 @@ pub fn run(args: &AnalyticArgs) -> CliResult {
     }
     let closure = s.closure_name();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&s.to_json()).expect("JSON"));
+        say!("{}", serde_json::to_string_pretty(&s.to_json()).expect("JSON"));
     } else {
         if let Some(name) = &s.scenario {
-            println!("Scenario {name}: {closure} closure at full activation and its operating length");
+            say!("Scenario {name}: {closure} closure at full activation and its operating length");
         }
-        println!(
+        say!(
             "Closed forms ({closure}, kappa = {}, F_AE,max = {} N, D_PDE,max = {} N*s/m, R_PDE = {}, F_M,0 = {} N)",
-            p.kappa, p.f_ae_max, p.d_pde_max, p.r_pde, f_m0
+            p.kappa,
+            p.f_ae_max,
+            p.d_pde_max,
+            p.r_pde,
+            f_m0
         );
-        println!("  A        = {:.6} N      (Eq. 13)", p.a(f_m0));
-        println!("  B        = {:.6} m/s    (Eq. 14)", p.b());
-        println!("  A_rel    = {:.6}", p.a_rel(f_m0));
-        println!("  l_M,max  = {:.6} m/s    (Eq. 15)", p.v_max(f_m0));
-        println!("  c_h0     = {:.6}        ({})", c_h0, s.c_h0_source);
-        println!("  h_0      = {:.6} W      (Eq. 22)", h0);
+        say!("  A        = {:.6} N      (Eq. 13)", p.a(f_m0));
+        say!("  B        = {:.6} m/s    (Eq. 14)", p.b());
+        say!("  A_rel    = {:.6}", p.a_rel(f_m0));
+        say!("  l_M,max  = {:.6} m/s    (Eq. 15)", p.v_max(f_m0));
+        say!("  c_h0     = {:.6}        ({})", c_h0, s.c_h0_source);
+        say!("  h_0      = {:.6} W      (Eq. 22)", h0);
     }
     Ok(code::OK)
 }

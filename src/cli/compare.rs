@@ -5,13 +5,7 @@ use super::load;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 
-/// `println!` that ignores a closed stdout (`| head`) instead of panicking.
-macro_rules! say {
-    ($($a:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($a)*);
-    }};
-}
+use crate::cli::stdout::say;
 use clap::Args;
 use sedof_core::integrate::{Control, RunError};
 use sedof_experiments::align::{self, Comparison};

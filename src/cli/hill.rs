@@ -4,6 +4,7 @@
 
 use super::load;
 use super::run::EncodingArg;
+use crate::cli::stdout::{say, say_raw};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -165,9 +166,9 @@ pub fn run(args: &HillArgs, cancel: Arc<AtomicBool>) -> CliResult {
         write_outputs(dir, &analysis, &doc, args.encoding).map_err(CliError::runtime)?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
+        say!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
     } else {
-        print!("{}", table(&analysis));
+        say_raw!("{}", table(&analysis));
     }
     match &analysis.fit {
         Ok(_) => Ok(code::OK),

@@ -2,6 +2,7 @@
 //! eccentric side of the force-velocity curve beside its closed form, the plateau and
 //! the slope ratio at `v = 0` (`sedof_hill::lengthening`).
 
+use crate::cli::stdout::{say, say_raw};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use sedof_core::scenario::Scenario;
@@ -43,9 +44,9 @@ pub fn run(
         Err(e) => return Err(CliError::invalid(anyhow!("{}: {e}", path.display()))),
     };
     if plan.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(&l, scenario.name())).expect("JSON"));
+        say!("{}", serde_json::to_string_pretty(&to_json(&l, scenario.name())).expect("JSON"));
     } else {
-        print!("{}", table(&l));
+        say_raw!("{}", table(&l));
     }
     Ok(code::OK)
 }

@@ -1,6 +1,7 @@
 //! `sedof inspect`: what an MCAP file holds (channels, message counts, time range,
 //! metadata, attachments), read from its summary section without reading the messages.
 
+use crate::cli::stdout::{say, say_raw};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -102,9 +103,9 @@ pub fn to_text(i: &Inspection) -> String {
 pub fn run(args: &InspectArgs) -> CliResult {
     let i = inspect::inspect(&args.file).map_err(|e| CliError::invalid(anyhow!("{e}")))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(&i)).expect("inspection is JSON"));
+        say!("{}", serde_json::to_string_pretty(&to_json(&i)).expect("inspection is JSON"));
     } else {
-        print!("{}", to_text(&i));
+        say_raw!("{}", to_text(&i));
     }
     Ok(code::OK)
 }

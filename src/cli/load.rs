@@ -38,7 +38,7 @@ pub fn read_text(path: &Path) -> CliResult<String> {
     if path.is_dir() {
         return Err(CliError::invalid(anyhow!("{}: is a directory, not a scenario file", path.display())));
     }
-    match std::fs::read_to_string(path) {
+    match sedof_core::scenario::read::read_file(path) {
         Ok(text) => Ok(text),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => match path.to_str().and_then(shipped::find) {
             Some(s) => {

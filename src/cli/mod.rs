@@ -13,4 +13,5 @@ pub mod progress;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
+pub mod stdout;
 pub mod validate;

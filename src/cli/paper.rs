@@ -2,6 +2,7 @@
 //! paper's Section 3 (tables as CSV, charts as SVG) and print the numbers the paper
 //! states beside the tool's.
 
+use crate::cli::stdout::say;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
@@ -74,14 +75,14 @@ fn write_figure(fig: &Figure, dir: &Path) -> CliResult<()> {
             f.commit()
         };
         write().map_err(|e| CliError::runtime(anyhow!("-o {}: {}: {e}", dir.display(), path.display())))?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     Ok(())
 }
 
 fn print_checks(fig: &Figure) {
-    println!("{}: numbers (tool beside the paper's, where it states one)", fig.id);
+    say!("{}: numbers (tool beside the paper's, where it states one)", fig.id);
     for c in &fig.checks {
-        println!("  {c}");
+        say!("  {c}");
     }
 }

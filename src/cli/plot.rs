@@ -4,6 +4,7 @@
 //! them (the time `t` by default) into one SVG with `sedof-plot`: one line per `--y`
 //! name, its legend entry that name, the axes labelled with the units the file gives.
 
+use crate::cli::stdout::say_raw;
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -89,7 +90,7 @@ pub fn run(args: &PlotArgs) -> CliResult {
     let svg = chart(&table, &args.file, &args.x, &ys, &title)?.to_svg();
     let out = args.output.clone().unwrap_or_else(|| default_output(&args.file));
     if out == Path::new("-") {
-        print!("{svg}");
+        say_raw!("{svg}");
         return Ok(code::OK);
     }
     let write = || -> std::io::Result<()> {

@@ -9,6 +9,7 @@
 
 use super::load;
 use super::progress::Progress;
+use crate::cli::stdout::{self as cli_stdout, say};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
@@ -238,6 +239,9 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         record_timing: args.record_timing,
         ..McapOptions::default()
     };
+    // Targets that exist now stay as they are unless the run completes (atomic files).
+    let existed: Vec<bool> =
+        mcap_target.iter().chain(csv_target.iter()).map(|t| matches!(t, Target::File(p) if p.exists())).collect();
     let mut mcap = match &mcap_target {
         Some(t) => {
             let at = |e: std::io::Error| CliError::runtime(anyhow!("-o {}: {e}", t.arg()));
@@ -269,7 +273,11 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
     let report = integrate::run(&problem, &mut tee, &Control { cancel: Some(cancel) });
     let wall = report.wall_time_s;
     if args.json {
-        println!(
+        let files: Vec<&Target> = mcap_target.iter().chain(csv_target.iter()).collect();
+        if !matches!(report.outcome, Err(RunError::Output(_))) {
+            cli_stdout::files_complete(files.iter().filter(|t| !t.is_stdout()).map(|t| t.shown()).collect());
+        }
+        say!(
             "{}",
             serde_json::to_string_pretty(&sedof_core::summary::summary(&scenario, &problem, &report, wall))
                 .expect("summary is JSON")
@@ -290,10 +298,20 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
                 .map(|t| format!("-o {}", t.arg()))
                 .chain(csv_target.iter().map(|t| format!("--csv {}", t.arg())))
                 .collect();
-            Err(CliError::runtime(anyhow!(
-                "writing output ({}): {e}; no output file was left behind",
-                targets.join(", ")
-            )))
+            // The outputs are atomic: a file that was there before is left as it was.
+            let kept: Vec<String> = mcap_target
+                .iter()
+                .chain(csv_target.iter())
+                .zip(&existed)
+                .filter(|(_, &e)| e)
+                .map(|(t, _)| t.shown())
+                .collect();
+            let left = match kept.as_slice() {
+                [] => "no output file was left behind".to_string(),
+                [one] => format!("no output was written; the existing {one} is unchanged"),
+                many => format!("no output was written; the existing {} are unchanged", many.join(" and ")),
+            };
+            Err(CliError::runtime(anyhow!("writing output ({}): {e}; {left}", targets.join(", "))))
         }
         Err(e) => Err(CliError {
             code: code::SOLVER,

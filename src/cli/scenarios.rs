@@ -1,11 +1,11 @@
 //! `sedof scenarios`: the scenarios compiled into the program, by name, with their
 //! descriptions. Any of these names works where a scenario file is expected.
 
+use crate::cli::stdout::say;
 use crate::error::{code, CliResult};
 use clap::Args;
 use sedof_core::scenario::shipped;
 use serde_json::json;
-use std::io::Write;
 
 /// Arguments of `sedof scenarios`.
 #[derive(Debug, Args)]
@@ -17,21 +17,17 @@ pub struct ScenariosArgs {
 
 /// Lists the shipped scenarios on stdout.
 pub fn run(args: &ScenariosArgs) -> CliResult {
-    let mut out = std::io::stdout().lock();
     if args.json {
         let list: Vec<_> = shipped::ALL
             .iter()
             .map(|s| json!({"name": s.name(), "file": s.repo_path(), "description": s.description()}))
             .collect();
-        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&list).expect("JSON"));
+        say!("{}", serde_json::to_string_pretty(&list).expect("JSON"));
         return Ok(code::OK);
     }
     let width = shipped::ALL.iter().map(|s| s.name().len()).max().unwrap_or(0);
     for s in shipped::ALL {
-        // A closed stdout (`| head`) ends the listing quietly.
-        if writeln!(out, "{:width$}  {}", s.name(), s.description()).is_err() {
-            break;
-        }
+        say!("{:width$}  {}", s.name(), s.description());
     }
     Ok(code::OK)
 }

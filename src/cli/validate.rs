@@ -4,6 +4,7 @@
 //! only if every row passes.
 
 use super::hill::chart;
+use crate::cli::stdout::{say, say_raw};
 use crate::error::{code, CliError, CliResult};
 use anyhow::anyhow;
 use clap::Args;
@@ -36,7 +37,7 @@ pub fn run(args: &ValidateArgs) -> CliResult {
         None => None,
         Some("list") => {
             for f in Fault::ALL {
-                println!("{:<14} {}", f.name(), f.describe());
+                say!("{:<14} {}", f.name(), f.describe());
             }
             return Ok(code::OK);
         }
@@ -69,13 +70,13 @@ pub fn run(args: &ValidateArgs) -> CliResult {
     let failed = outcome.failed().count();
     if args.json {
         let doc = sedof_validate::report::to_json(checks, fault);
-        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
+        say!("{}", serde_json::to_string_pretty(&doc).expect("JSON"));
     } else {
         if let Some(f) = fault {
-            println!("injected fault: {} ({})\n", f.name(), f.describe());
+            say!("injected fault: {} ({})\n", f.name(), f.describe());
         }
-        print!("{}", markdown_table(checks));
-        println!("\n{} of {} checks passed", checks.len() - failed, checks.len());
+        say_raw!("{}", markdown_table(checks));
+        say!("\n{} of {} checks passed", checks.len() - failed, checks.len());
     }
     if failed > 0 {
         eprintln!("sedof: {failed} validation check(s) failed:");
@@ -132,7 +133,7 @@ fn shipped(dir: Option<&Path>) -> CliResult<Vec<(String, String)>> {
     v.iter()
         .map(|p| {
             let name = p.file_stem().map_or("?".into(), |s| s.to_string_lossy().into_owned());
-            let text = std::fs::read_to_string(p)
+            let text = sedof_core::scenario::read::read_file(p)
                 .map_err(|e| CliError::invalid(anyhow!("--scenarios = {}: {}: {e}", dir.display(), p.display())))?;
             Ok((name, text))
         })

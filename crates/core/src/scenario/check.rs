@@ -14,6 +14,7 @@ use crate::laws::{
 };
 use crate::model::activation::{ActivationDynamics, Drive, Hatze, Signal};
 use crate::model::{Closure, Muscle};
+use crate::num::Num;
 use serde_json::Value;
 
 /// Most samples one run may write (a guard against `rate` typos filling a disk).
@@ -36,6 +37,10 @@ pub(super) struct Checked {
 }
 
 /// Checks every field of `v`; all problems at once.
+/// Longest scenario name: output files are named after it (`NAME.mcap`, `NAME-hill.csv`),
+/// and file systems allow 255 bytes a name.
+pub const MAX_NAME_LEN: usize = 128;
+
 pub(super) fn scenario(v: &Value) -> Result<Checked, Vec<Issue>> {
     let mut is = Issues::default();
     let Some(mut top) = Obj::new(v, "", &mut is) else {
@@ -46,11 +51,21 @@ pub(super) fn scenario(v: &Value) -> Result<Checked, Vec<Issue>> {
         let ok = !n.is_empty()
             && n.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
             && !n.starts_with('.');
+        let shown = show(&Value::String(n.clone()));
         if !ok {
             is.push(
                 "name",
-                format!("{n:?}"),
-                "must be non-empty, of letters, digits, '-', '_' or '.', not starting with '.' (it names output files)",
+                shown,
+                "must be non-empty, of ASCII letters and digits, '-', '_' or '.', not starting with '.' (it names output files)",
+            );
+        } else if n.len() > MAX_NAME_LEN {
+            is.push(
+                "name",
+                shown,
+                format!(
+                    "is {} characters long; at most {MAX_NAME_LEN} are allowed (it names output files, whose names the file system limits to 255 bytes)",
+                    n.len()
+                ),
             );
         }
     }
@@ -84,8 +99,9 @@ pub(super) fn scenario(v: &Value) -> Result<Checked, Vec<Issue>> {
                 "output.rate",
                 o.rate,
                 format!(
-                    "duration · rate = {d} s · {} /s gives {x:.4e} samples; at most {MAX_SAMPLES} are allowed",
-                    o.rate
+                    "duration · rate = {} s · {} /s gives {x:.4e} samples; at most {MAX_SAMPLES} are allowed",
+                    Num(d),
+                    Num(o.rate)
                 ),
             );
         }
@@ -97,7 +113,7 @@ pub(super) fn scenario(v: &Value) -> Result<Checked, Vec<Issue>> {
                 is.push(
                     "initial.l_se",
                     l_se,
-                    format!("must be < the initial muscle length {l_m} m (l_AE = l_M - l_SE must stay > 0)"),
+                    format!("must be < the initial muscle length {} m (l_AE = l_M - l_SE must stay > 0)", Num(l_m)),
                 );
             }
         }
@@ -366,7 +382,7 @@ fn signal(v: &Value, path: &str, duration: Option<f64>, is: &mut Issues) -> Opti
         }
         if let Some(d) = duration {
             if *t > d {
-                is.push(&format!("{pts_path}.{i}.0"), t, format!("must be <= duration ({d} s)"));
+                is.push(&format!("{pts_path}.{i}.0"), t, format!("must be <= duration ({} s)", Num(d)));
                 ok = false;
             }
         }
@@ -374,7 +390,7 @@ fn signal(v: &Value, path: &str, duration: Option<f64>, is: &mut Issues) -> Opti
             is.push(
                 &format!("{pts_path}.{i}.0"),
                 t,
-                format!("times must increase strictly (previous {})", pts[i - 1].0),
+                format!("times must increase strictly (previous {})", Num(pts[i - 1].0)),
             );
             ok = false;
         }
@@ -511,7 +527,7 @@ fn time_in_run(o: &mut Obj, key: &'static str, duration: Option<f64>, is: &mut I
     let t = o.num(key, Rule::NonNegative, is)?;
     if let Some(d) = duration {
         if t > d {
-            is.push(&o.path_of(key), t, format!("must be <= duration ({d} s)"));
+            is.push(&o.path_of(key), t, format!("must be <= duration ({} s)", Num(d)));
             return None;
         }
     }
@@ -535,7 +551,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
             let (length, start, velocity, stop) = (length?, start?, velocity?, stop?);
             if let Some(s) = stop {
                 if s <= start {
-                    is.push("protocol.stop", s, format!("must be > start ({start} s)"));
+                    is.push("protocol.stop", s, format!("must be > start ({} s)", Num(start)));
                     return None;
                 }
             }
@@ -545,7 +561,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                 is.push(
                     "protocol.velocity",
                     velocity,
-                    format!("drives the muscle length to {l_end:.4} m by t = {end} s; it must stay > 0"),
+                    format!("drives the muscle length to {:.4} m by t = {} s; it must stay > 0", Num(l_end), Num(end)),
                 );
                 return None;
             }
@@ -563,11 +579,11 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                     return None;
                 }
                 if duration.is_some_and(|d| *t > d) {
-                    is.push(&p, t, format!("must be <= duration ({} s)", duration.unwrap()));
+                    is.push(&p, t, format!("must be <= duration ({} s)", Num(duration.unwrap())));
                     return None;
                 }
                 if i > 0 && *t <= steps[i - 1].0 {
-                    is.push(&p, t, format!("times must increase strictly (previous {})", steps[i - 1].0));
+                    is.push(&p, t, format!("times must increase strictly (previous {})", Num(steps[i - 1].0)));
                     return None;
                 }
                 l += delta;
@@ -575,7 +591,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                     is.push(
                         &format!("protocol.steps.{i}.1"),
                         delta,
-                        format!("takes the muscle length to {l} m; it must stay > 0"),
+                        format!("takes the muscle length to {} m; it must stay > 0", Num(l)),
                     );
                     return None;
                 }
@@ -597,7 +613,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                     is.push(
                         &format!("protocol.points.{i}.0"),
                         t,
-                        format!("must be <= duration ({} s)", duration.unwrap()),
+                        format!("must be <= duration ({} s)", Num(duration.unwrap())),
                     );
                     return None;
                 }
@@ -605,7 +621,7 @@ fn protocol(v: &Value, duration: Option<f64>, is: &mut Issues) -> Option<Protoco
                     is.push(
                         &format!("protocol.points.{i}.0"),
                         t,
-                        format!("times must increase strictly (previous {})", pts[i - 1].0),
+                        format!("times must increase strictly (previous {})", Num(pts[i - 1].0)),
                     );
                     return None;
                 }
@@ -691,7 +707,7 @@ fn cross_checks(m: &Muscle, p: &Protocol, is: &mut Issues, warnings: &mut Vec<St
                 Closure::Gearing { .. } => is.push(
                     &path,
                     v,
-                    format!("lengthens at {v} m/s, at or beyond B = {b:.6} m/s (Eq. 14), where Eq. (9) has no finite force"),
+                    format!("lengthens at {} m/s, at or beyond B = {:.6} m/s (Eq. 14), where Eq. (9) has no finite force", Num(v), Num(b)),
                 ),
                 // With the eccentric branch the force stays finite at every speed.
                 Closure::Equilibrium if m.eccentric.is_some() => {}

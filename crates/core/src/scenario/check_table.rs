@@ -3,6 +3,7 @@
 
 use super::read::{pairs, show, Issues, Obj};
 use crate::laws::{Interpolation, Table};
+use crate::num::Num;
 use serde_json::Value;
 
 /// `interpolation`: `"cubic"` (the default) or `"linear"`.
@@ -31,7 +32,7 @@ pub(super) fn table_points(o: &mut Obj, is: &mut Issues) -> Option<Vec<(f64, f64
             is.push(
                 &format!("{path}.{}.0", i + 1),
                 w[1].0,
-                format!("lengths must increase strictly (previous {})", w[0].0),
+                format!("lengths must increase strictly (previous {})", Num(w[0].0)),
             );
             return None;
         }
@@ -61,7 +62,7 @@ pub(super) fn spring_table(o: &mut Obj, is: &mut Issues, why: &str) -> Option<Ta
                 is.push(
                     &format!("{path}.{}.1", i + 1),
                     w[1].1,
-                    format!("forces must increase strictly (previous {}): {why}", w[0].1),
+                    format!("forces must increase strictly (previous {}): {why}", Num(w[0].1)),
                 );
                 ok = false;
                 break;

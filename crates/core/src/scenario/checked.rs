@@ -14,7 +14,7 @@ use super::check::{self, Checked};
 use super::error::ScenarioError;
 use super::options::{grid_count, Initial, OutputOptions, SolverOptions};
 use super::protocol::Protocol;
-use super::read;
+use super::read::{self, Issue};
 use super::set;
 use crate::model::activation::Drive;
 use crate::model::Muscle;
@@ -57,10 +57,16 @@ impl Scenario {
 
     /// Parses and checks JSON text.
     pub fn from_json(text: &str) -> Result<Self, ScenarioError> {
-        let v: Value = read::parse_json(text).map_err(|e| ScenarioError::Syntax {
-            line: e.line,
-            column: e.column,
-            message: format!("{} = {}: {}", e.path, e.token.as_deref().unwrap_or("?"), e.rule),
+        let v: Value = read::parse_json(text).map_err(|e| {
+            if e.duplicate_key {
+                let value = format!("<line {}, column {}>", e.line, e.column);
+                return ScenarioError::Invalid(vec![Issue { path: e.path, value, rule: e.rule }]);
+            }
+            ScenarioError::Syntax {
+                line: e.line,
+                column: e.column,
+                message: format!("{} = {}: {}", e.path, e.token.as_deref().unwrap_or("?"), e.rule),
+            }
         })?;
         Self::from_value(&v)
     }

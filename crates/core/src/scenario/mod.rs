@@ -19,6 +19,7 @@ mod check_eccentric;
 mod check_parallel;
 mod check_table;
 mod checked;
+mod duplicates;
 mod error;
 mod options;
 mod protocol;

@@ -28,9 +28,60 @@ pub struct Issues(pub Vec<Issue>);
 
 impl Issues {
     /// Records a problem.
-    pub fn push(&mut self, path: &str, value: impl fmt::Display, rule: impl Into<String>) {
-        self.0.push(Issue { path: path.to_string(), value: value.to_string(), rule: rule.into() });
+    pub fn push(&mut self, path: &str, value: impl Shown, rule: impl Into<String>) {
+        self.0.push(Issue { path: path.to_string(), value: value.shown(), rule: rule.into() });
     }
+}
+
+/// A value as a message shows it: numbers in their shortest round-trip form
+/// ([`crate::num::Num`]: `1e308`, not 309 digits), text as it is.
+pub trait Shown {
+    /// The text.
+    fn shown(self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(self) -> String {
+        crate::num::Num(self).to_string()
+    }
+}
+
+impl Shown for &f64 {
+    fn shown(self) -> String {
+        crate::num::Num(*self).to_string()
+    }
+}
+
+impl Shown for String {
+    fn shown(self) -> String {
+        self
+    }
+}
+
+impl Shown for &String {
+    fn shown(self) -> String {
+        self.clone()
+    }
+}
+
+impl Shown for &str {
+    fn shown(self) -> String {
+        self.to_string()
+    }
+}
+
+/// Reads a scenario file's text: opened once (a FIFO works), at most
+/// [`crate::limits::SCENARIO_BYTES`] long, UTF-8.
+///
+/// # Errors
+/// The file cannot be read, is over the limit (the message names it and its variable), or
+/// is not UTF-8 (the message names the byte).
+pub fn read_file(path: &std::path::Path) -> std::io::Result<String> {
+    let bytes = crate::limits::read_bounded(path, &crate::limits::SCENARIO_BYTES)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text (byte {} is not)", at + 1))
+    })
 }
 
 /// Short JSON text of a value for messages (long values are cut).
@@ -355,11 +406,15 @@ pub struct JsonError {
     pub token: Option<String>,
     /// What is wrong.
     pub rule: String,
+    /// The text is JSON, but an object repeats a key (at `line`, `column`; the rule says
+    /// where the first one is).
+    pub duplicate_key: bool,
 }
 
 impl fmt::Display for JsonError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "not valid JSON at line {}, column {}: {}", self.line, self.column, self.path)?;
+        let what = if self.duplicate_key { "duplicate key" } else { "not valid JSON" };
+        write!(f, "{what} at line {}, column {}: {}", self.line, self.column, self.path)?;
         if let Some(t) = &self.token {
             write!(f, " = {t}")?;
         }
@@ -369,8 +424,18 @@ impl fmt::Display for JsonError {
 
 /// Parses scenario text. Errors name the field they occur in, and the two mistakes JSON
 /// itself cannot express get a rule of their own: numbers beyond the range of a double
-/// (`1e999`) and the non-JSON words `NaN` / `Infinity`.
+/// (`1e999`) and the non-JSON words `NaN` / `Infinity`. A key that an object repeats is
+/// refused too (JSON readers would keep one of the two values silently), naming the key's
+/// path and both positions.
 pub fn parse_json(text: &str) -> Result<Value, JsonError> {
+    let value = parse_syntax(text)?;
+    match super::duplicates::first_duplicate(text) {
+        Some(e) => Err(e),
+        None => Ok(value),
+    }
+}
+
+fn parse_syntax(text: &str) -> Result<Value, JsonError> {
     serde_json::from_str(text).map_err(|e| {
         let offset = byte_offset(text, e.line(), e.column());
         let path = path_at(text, offset);
@@ -384,7 +449,7 @@ pub fn parse_json(text: &str) -> Result<Value, JsonError> {
         } else {
             (None, msg)
         };
-        JsonError { line: e.line(), column: e.column(), path, token, rule }
+        JsonError { line: e.line(), column: e.column(), path, token, rule, duplicate_key: false }
     })
 }
 
