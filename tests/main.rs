@@ -12,6 +12,7 @@ mod extremes;
 mod fuzz;
 mod headline;
 mod hill;
+mod hostile;
 mod impossible;
 mod layouts;
 mod mcap;

@@ -46,7 +46,7 @@ fn find<'t>(table: &'t RunTable, file: &Path, flag: &str, name: &str) -> Result<
         CliError::invalid(anyhow!(
             "{flag} {name:?}: {} has no such quantity{hint}; it has {}",
             file.display(),
-            names.join(", ")
+            sedof_core::limits::list_some(&names, 12)
         ))
     })
 }

@@ -14,6 +14,7 @@
 //! the file name is the record's label: a length in per cent of a reference length for
 //! isometric records, the load mass in grams otherwise.
 
+use sedof_core::limits::LineReader;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -88,6 +89,10 @@ pub struct Dataset {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum DataError {
+    /// The file is over a limit of the readers, or not text (the message names the file,
+    /// the line and the limit).
+    #[error("{0}")]
+    Limit(String),
     /// The file could not be read.
     #[error("{}: cannot read: {source}", path.display())]
     Io {
@@ -129,8 +134,18 @@ pub enum DataError {
 impl Dataset {
     /// Reads a record from a file.
     pub fn load(path: &Path) -> Result<Self, DataError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| DataError::Io { path: path.to_path_buf(), source })?;
+        // Read by lines of at most `limits::LINE_BYTES`, so an endless or binary input
+        // (`/dev/zero`) ends in an error naming the limit instead of filling the memory.
+        let io = |source: std::io::Error| match source.kind() {
+            std::io::ErrorKind::InvalidData => DataError::Limit(source.to_string()),
+            _ => DataError::Io { path: path.to_path_buf(), source },
+        };
+        let mut lines = LineReader::open(path).map_err(io)?;
+        let mut text = String::new();
+        while let Some(line) = lines.next_line().map_err(io)? {
+            text.push_str(line);
+            text.push('\n');
+        }
         Self::parse(path, &text)
     }
 
@@ -151,15 +166,14 @@ impl Dataset {
                 let (a, b) = k.columns();
                 names.len() == 2 && names[0].eq_ignore_ascii_case(a) && names[1].eq_ignore_ascii_case(b)
             })
-            .ok_or_else(|| DataError::Header { path: path.to_path_buf(), header: header.to_string() })?;
+            .ok_or_else(|| DataError::Header { path: path.to_path_buf(), header: cut(header) })?;
         let mut points = Vec::new();
         for (i, line) in lines.enumerate() {
             let n = i + 2;
             if line.trim().is_empty() {
                 continue;
             }
-            let bad =
-                |rule: String| DataError::Line { path: path.to_path_buf(), line: n, found: line.to_string(), rule };
+            let bad = |rule: String| DataError::Line { path: path.to_path_buf(), line: n, found: cut(line), rule };
             let cols: Vec<&str> = line.split_whitespace().collect();
             if cols.len() != 2 {
                 return Err(bad(format!("must hold 2 numbers separated by a tab, found {} field(s)", cols.len())));
@@ -192,6 +206,15 @@ impl Dataset {
     /// The file name, for tables and titles.
     pub fn file_name(&self) -> String {
         self.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    }
+}
+
+/// A line for a message: at most 60 characters.
+fn cut(line: &str) -> String {
+    if line.chars().count() > 60 {
+        format!("{}...", line.chars().take(57).collect::<String>())
+    } else {
+        line.to_string()
     }
 }
 

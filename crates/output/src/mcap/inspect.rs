@@ -1,16 +1,13 @@
-//! Reading what an MCAP file holds without reading its messages: the header, the summary
-//! section (statistics, channels, schemas, chunk, metadata and attachment indexes) and
-//! the metadata records the indexes point to. `sedof inspect` prints this.
-//!
-//! Only the header, the footer, the summary and the indexed records are read, so a
-//! large file is inspected in a few reads whatever its size.
+//! What an MCAP file holds: channels, message counts, time range, chunks, metadata and
+//! attachments, from one checking pass over the whole file ([`crate::read::scan`]): every
+//! chunk is decompressed and checked, and the summary section must agree with the chunks.
+//! `sedof inspect` prints this.
 
-use mcap::records::{Metadata, Record};
-use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader};
+use crate::read::scan::{self, ScanError, Scanned};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::fs::File;
-use std::io::{self, Read, Seek, SeekFrom};
+use std::io::{self, BufReader};
 use std::path::Path;
 
 /// Why a file could not be inspected.
@@ -92,59 +89,30 @@ fn invalid(path: &Path, what: impl fmt::Display) -> InspectError {
     InspectError::Invalid(format!("{}: {what}", path.display()))
 }
 
-/// Reads the record at `offset` (opcode, length, body).
-fn read_record(f: &mut File, offset: u64, length: u64, path: &Path) -> Result<Vec<u8>, InspectError> {
-    if !(9..=1 << 30).contains(&length) {
-        return Err(invalid(path, format!("index points to a record of {length} bytes at offset {offset}")));
-    }
-    f.seek(SeekFrom::Start(offset)).map_err(InspectError::Io)?;
-    let mut buf = vec![0; length as usize];
-    f.read_exact(&mut buf).map_err(|e| invalid(path, format!("cannot read the record at offset {offset}: {e}")))?;
-    Ok(buf)
-}
-
-fn parse_metadata(buf: &[u8], path: &Path) -> Result<Metadata, InspectError> {
-    match mcap::parse_record(buf[0], &buf[9..]) {
-        Ok(Record::Metadata(m)) => Ok(m),
-        Ok(_) => Err(invalid(path, "a metadata index points to a record that is not metadata")),
-        Err(e) => Err(invalid(path, format!("damaged metadata record: {e}"))),
-    }
-}
-
-/// Inspects the MCAP file at `path`.
+/// Inspects the MCAP file at `path`: one pass over every record (every chunk
+/// decompressed and checked, the summary compared with the chunks; [`scan`]), so a damaged
+/// file is reported with what is wrong and where instead of a healthy-looking summary.
+/// The file is opened once and read front to back: a FIFO works.
 pub fn inspect(path: &Path) -> Result<Inspection, InspectError> {
     if path.is_dir() {
         return Err(invalid(path, "is a directory, not an MCAP file"));
     }
-    let mut f = File::open(path)
+    let f = File::open(path)
         .map_err(|e| InspectError::Io(io::Error::new(e.kind(), format!("cannot open {}: {e}", path.display()))))?;
-    let file_size = f.metadata().map_err(InspectError::Io)?.len();
-    let mut head = [0u8; 17];
-    if f.read_exact(&mut head).is_err() || &head[..8] != mcap::MAGIC {
-        return Err(invalid(path, "not an MCAP file (it does not start with the MCAP magic bytes)"));
-    }
-    let (op, len) = (head[8], u64::from_le_bytes(head[9..17].try_into().expect("8 bytes")));
-    if op != 0x01 || len > 1 << 20 {
-        return Err(invalid(path, "damaged MCAP file: the header record is missing"));
-    }
-    let mut body = vec![0; len as usize];
-    f.read_exact(&mut body).map_err(|_| invalid(path, "damaged MCAP file: the header record is cut short"))?;
-    let header = match mcap::parse_record(op, &body) {
-        Ok(Record::Header(h)) => h,
-        _ => return Err(invalid(path, "damaged MCAP file: the header record does not parse")),
-    };
-
-    let summary = read_summary(&mut f, file_size).map_err(|e| {
-        invalid(path, format!("cannot read the summary section ({e}): the file is damaged or was cut short; recover it with `mcap recover`"))
+    let size = scan::regular_size(&f);
+    let scanned = scan::scan(BufReader::with_capacity(1 << 16, f), size, |_, _, _| Ok(())).map_err(|e| match e {
+        ScanError::Io(e) => InspectError::Io(io::Error::new(e.kind(), format!("cannot read {}: {e}", path.display()))),
+        e => invalid(path, e),
     })?;
-    let Some(summary) = summary else {
-        return Err(invalid(
-            path,
-            "has no summary section (the writer did not finish it, or it was cut short); recover it with `mcap recover`",
-        ));
-    };
-    let counts = summary.stats.as_ref().map(|s| s.channel_message_counts.clone()).unwrap_or_default();
-    let mut channels: Vec<ChannelInfo> = summary
+    from_scan(scanned).map_err(|m| invalid(path, m))
+}
+
+/// The inspection of a file whose pass succeeded.
+pub(crate) fn from_scan(s: Scanned) -> Result<Inspection, String> {
+    if !s.has_summary {
+        return Err("has no summary section (the writer did not finish it); recover it with `mcap recover`".into());
+    }
+    let channels: Vec<ChannelInfo> = s
         .channels
         .values()
         .map(|c| ChannelInfo {
@@ -153,69 +121,26 @@ pub fn inspect(path: &Path) -> Result<Inspection, InspectError> {
             message_encoding: c.message_encoding.clone(),
             schema_name: c.schema.as_ref().map(|s| s.name.clone()),
             schema_encoding: c.schema.as_ref().map(|s| s.encoding.clone()),
-            messages: counts.get(&c.id).copied().unwrap_or(0),
+            messages: s.counts.get(&c.id).copied().unwrap_or(0),
         })
         .collect();
-    channels.sort_by_key(|c| c.id);
-    let messages =
-        summary.stats.as_ref().map_or_else(|| channels.iter().map(|c| c.messages).sum(), |s| s.message_count);
-    let time_range = match &summary.stats {
-        Some(s) if s.message_count > 0 => Some((s.message_start_time, s.message_end_time)),
-        Some(_) => None,
-        None => {
-            let lo = summary.chunk_indexes.iter().map(|c| c.message_start_time).min();
-            let hi = summary.chunk_indexes.iter().map(|c| c.message_end_time).max();
-            lo.zip(hi)
-        }
-    };
-    let mut compressions: Vec<String> = summary.chunk_indexes.iter().map(|c| c.compression.clone()).collect();
+    let mut compressions = s.chunks.clone();
     compressions.sort();
     compressions.dedup();
-    let mut metadata = Vec::new();
-    for idx in &summary.metadata_indexes {
-        let buf = read_record(&mut f, idx.offset, idx.length, path)?;
-        let m = parse_metadata(&buf, path)?;
-        metadata.push((m.name, m.metadata));
-    }
-    let attachments = summary
-        .attachment_indexes
-        .iter()
-        .map(|a| AttachmentInfo {
-            name: a.name.clone(),
-            media_type: a.media_type.clone(),
-            size: a.data_size,
-            log_time: a.log_time,
-        })
-        .collect();
     Ok(Inspection {
-        file_size,
-        profile: header.profile,
-        library: header.library,
+        file_size: s.size,
+        profile: s.profile,
+        library: s.library,
+        messages: s.counts.values().sum(),
         channels,
-        messages,
-        time_range,
-        chunks: summary.chunk_indexes.len() as u64,
+        time_range: s.time_range,
+        chunks: s.chunks.len() as u64,
         compressions,
-        metadata,
-        attachments,
+        metadata: s.metadata,
+        attachments: s
+            .attachments
+            .into_iter()
+            .map(|a| AttachmentInfo { name: a.name, media_type: a.media_type, size: a.size, log_time: a.log_time })
+            .collect(),
     })
-}
-
-fn read_summary(f: &mut File, size: u64) -> mcap::McapResult<Option<mcap::Summary>> {
-    let mut reader = SummaryReader::new_with_options(
-        mcap::sans_io::summary_reader::SummaryReaderOptions::default().with_file_size(size),
-    );
-    while let Some(event) = reader.next_event() {
-        match event? {
-            SummaryReadEvent::ReadRequest(n) => {
-                let got = f.read(reader.insert(n))?;
-                reader.notify_read(got);
-            }
-            SummaryReadEvent::SeekRequest(to) => {
-                let pos = f.seek(to)?;
-                reader.notify_seeked(pos);
-            }
-        }
-    }
-    Ok(reader.finish())
 }

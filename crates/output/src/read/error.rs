@@ -19,6 +19,12 @@ pub enum ReadError {
         /// The file.
         path: PathBuf,
     },
+    /// The file is over a limit of the readers (the message names the file, where, the
+    /// limit and how to raise it).
+    Limit {
+        /// The whole message.
+        message: String,
+    },
     /// The file is damaged or not written by sedof.
     Invalid {
         /// The file.
@@ -45,6 +51,7 @@ impl fmt::Display for ReadError {
                 path.display()
             ),
             ReadError::Invalid { path, reason } => write!(f, "{}: {reason}", path.display()),
+            ReadError::Limit { message } => f.write_str(message),
         }
     }
 }

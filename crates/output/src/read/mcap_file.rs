@@ -7,13 +7,15 @@
 
 use super::descriptor::{find_message, Decoded, MessageDesc};
 use super::error::ReadError;
+use super::scan::{scan, ChannelRec, ScanError, Scanned};
 use super::table::{Column, Record, RunTable, Source};
-use crate::mcap::inspect::inspect;
+use crate::mcap::inspect::from_scan;
 use crate::mcap::SAMPLED_TOPICS;
 use sedof_core::problem::quantity::QUANTITIES;
 use serde_json::value::RawValue;
 use serde_json::{Map, Value};
 use std::collections::{BTreeMap, HashMap};
+use std::io::Read;
 use std::path::Path;
 
 /// How one channel's messages are decoded: its message type (protobuf) or none (JSON),
@@ -25,7 +27,7 @@ struct Decoder {
 }
 
 /// A channel's decoder, or `None` for a channel that is not sedof's own.
-fn decoder(ch: &mcap::Channel<'_>) -> Result<Option<Decoder>, String> {
+fn decoder(ch: &ChannelRec) -> Result<Option<Decoder>, String> {
     let Some(schema) = ch.schema.as_deref().filter(|s| s.name.starts_with("sedof.")) else {
         return Ok(None);
     };
@@ -116,19 +118,16 @@ struct Contents {
     encoding: Option<String>,
 }
 
-fn contents(path: &Path, bytes: &[u8]) -> Result<Contents, ReadError> {
+fn contents(path: &Path, input: impl Read, size: Option<u64>) -> Result<(Contents, Scanned), ReadError> {
     let bad = |reason: String| ReadError::invalid(path, reason);
     let mut decoders: HashMap<u16, Option<Decoder>> = HashMap::new();
     let mut by_topic: BTreeMap<String, Vec<Msg>> = BTreeMap::new();
     let mut units: BTreeMap<String, String> = BTreeMap::new();
     let mut schemas: BTreeMap<String, Vec<(String, bool)>> = BTreeMap::new();
     let mut encoding = None;
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| bad(format!("not a readable MCAP file: {e}")))?;
-    for m in stream {
-        let m = m.map_err(|e| bad(format!("damaged MCAP file: {e}")))?;
-        let ch = &m.channel;
+    let scanned = scan(input, size, |ch, log_time, data| {
         if let std::collections::hash_map::Entry::Vacant(slot) = decoders.entry(ch.id) {
-            let d = decoder(ch).map_err(|e| bad(format!("channel {}: {e}", ch.topic)))?;
+            let d = decoder(ch).map_err(|e| format!("channel {}: {e}", ch.topic))?;
             if let Some(d) = &d {
                 if SAMPLED_TOPICS.contains(&ch.topic.as_str()) {
                     for (k, v) in &d.units {
@@ -140,15 +139,20 @@ fn contents(path: &Path, bytes: &[u8]) -> Result<Contents, ReadError> {
             }
             slot.insert(d);
         }
-        let Some(Some(d)) = decoders.get(&ch.id) else { continue };
+        let Some(Some(d)) = decoders.get(&ch.id) else { return Ok(()) };
         let n = by_topic.get(&ch.topic).map_or(0, Vec::len);
-        let fields = d.decode(&m.data).map_err(|e| bad(format!("message {n} of {}: {e}", ch.topic)))?;
-        by_topic.entry(ch.topic.clone()).or_default().push(Msg { log_time: m.log_time, fields });
-    }
+        let fields = d.decode(data).map_err(|e| format!("message {n} of {}: {e}", ch.topic))?;
+        by_topic.entry(ch.topic.clone()).or_default().push(Msg { log_time, fields });
+        Ok(())
+    })
+    .map_err(|e| match e {
+        ScanError::Io(source) => ReadError::Io { path: path.to_path_buf(), source },
+        e => bad(e.to_string()),
+    })?;
     for msgs in by_topic.values_mut() {
         msgs.sort_by_key(|m| m.log_time);
     }
-    Ok(Contents { by_topic, schemas, units, encoding })
+    Ok((Contents { by_topic, schemas, units, encoding }, scanned))
 }
 
 fn records(msgs: &[Msg]) -> Vec<Record> {
@@ -162,14 +166,18 @@ fn records(msgs: &[Msg]) -> Vec<Record> {
 
 /// Every message of every sedof channel (`sedof.*` schemas) of any MCAP file sedof wrote
 /// (a run, or the sweep of `sedof hill`), by topic, in log-time order.
-pub(crate) fn messages(path: &Path, bytes: &[u8]) -> Result<BTreeMap<String, Vec<Record>>, ReadError> {
-    let c = contents(path, bytes)?;
+pub(crate) fn messages(
+    path: &Path,
+    input: impl Read,
+    size: Option<u64>,
+) -> Result<BTreeMap<String, Vec<Record>>, ReadError> {
+    let (c, _) = contents(path, input, size)?;
     Ok(c.by_topic.iter().map(|(t, msgs)| (t.clone(), records(msgs))).collect())
 }
 
-pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<RunTable, ReadError> {
+pub(crate) fn read(path: &Path, input: impl Read, size: Option<u64>) -> Result<RunTable, ReadError> {
     let bad = |reason: String| ReadError::invalid(path, reason);
-    let Contents { by_topic, schemas, units, encoding } = contents(path, bytes)?;
+    let (Contents { by_topic, schemas, units, encoding }, scanned) = contents(path, input, size)?;
 
     let Some(encoding) = encoding else {
         return Err(bad(format!("no sampled sedof channel ({}) in the file", SAMPLED_TOPICS.join(", "))));
@@ -181,7 +189,7 @@ pub(crate) fn read(path: &Path, bytes: &[u8]) -> Result<RunTable, ReadError> {
         .filter(|(t, _)| !SAMPLED_TOPICS.contains(&t.as_str()))
         .map(|(t, msgs)| (t.clone(), records(msgs)))
         .collect();
-    let metadata = inspect(path).map_err(|e| bad(format!("its metadata: {e}")))?.metadata.into_iter().collect();
+    let metadata = from_scan(scanned).map_err(bad)?.metadata.into_iter().collect();
     Ok(RunTable { source: Source::Mcap { encoding }, columns, texts, channels, metadata })
 }
 

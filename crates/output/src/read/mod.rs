@@ -14,6 +14,7 @@ mod error;
 mod mcap_file;
 mod message;
 mod read_run;
+pub mod scan;
 mod table;
 pub(crate) mod wire;
 
