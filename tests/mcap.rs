@@ -626,7 +626,7 @@ fn inspect_reports_channels_counts_times_metadata_and_attachments() {
         (dir.path().join("missing.mcap"), "cannot open"),
         (scen.clone(), "not an MCAP file"),
         (dir.path().to_path_buf(), "directory"),
-        (cut, "summary"),
+        (cut, "mcap recover"),
     ] {
         let o = sedof(dir.path(), &["inspect", file.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(2), "{}: {}", file.display(), stderr(&o));

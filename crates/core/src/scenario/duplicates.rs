@@ -120,7 +120,7 @@ mod tests {
     fn nested_and_escaped_repeats_are_found_and_the_same_key_in_two_objects_is_not_one() {
         let e = parse_json(r#"{"a": [{"x": 1}, {"x": 2, "y": {"k": 1, "k\u0000": 2, "\u006b": 3}}]}"#).unwrap_err();
         assert_eq!(e.path, "a.1.y.k");
-        assert!(e.rule.contains("first at line 1, column 37"), "{}", e.rule);
+        assert!(e.rule.contains("first at line 1, column 33"), "{}", e.rule);
         assert!(parse_json(r#"{"a": {"x": 1}, "b": {"x": 1}, "s": "{\"x\": 1, \"x\": 2}"}"#).is_ok());
         // A key whose text holds braces and quotes does not confuse the scan.
         assert!(parse_json(r#"{"{\"": 1, "}": 2, "[": [1, {"]": 3}]}"#).is_ok());

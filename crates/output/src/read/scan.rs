@@ -205,8 +205,9 @@ pub fn scan<R: Read>(
         if let Some(size) = known_size {
             let left = size.saturating_sub(at + 9);
             if len > left {
-                return Err(ScanError::Damaged(format!(
-                    "the record at byte {at} (opcode {op:#04x}) declares {len} bytes, but only {left} follow it"
+                return Err(ScanError::Truncated(format!(
+                    "the record at byte {at} (opcode {op:#04x}) declares {len} bytes, but only {left} follow it: \
+                     the file is cut short or damaged there"
                 )));
             }
         }
