@@ -8,7 +8,9 @@
 //!   `nu = 2.5` in that paper; `K` in N/m^nu.
 //! * `exponential` (Thelen 2003, Eq. 3, with the slack length as the zero-force length):
 //!   `F = F_0 · (exp(k_PE · e) - 1) / (exp(k_PE) - 1)`, `e = (l - l_s) / (eps_0 · l_s)`:
-//!   `F = F_0` at the strain `eps_0` (Thelen: 0.6 for young adults), `k_PE = 4`.
+//!   `F = F_0` at the strain `eps_0` (Thelen: 0.6 for young adults), `k_PE = 5` (the
+//!   value of OpenSim's `Thelen2003Muscle`, `KshapePassive`; only the older
+//!   `Thelen2003Muscle_Deprecated` class uses 4).
 //! * `table`: points `[l, F]` starting at zero force (that point is the slack length),
 //!   forces strictly increasing (the rule of the SE table); beyond the last point the last
 //!   slope continues.
@@ -105,7 +107,7 @@ pub struct ExponentialParallel {
     pub force_at_strain: f64,
     /// Strain `eps_0 = (l - l_s) / l_s` at which the force is `F_0` (Thelen: 0.6).
     pub strain: f64,
-    /// Shape factor `k_PE` (Thelen: 4), > 0.
+    /// Shape factor `k_PE` (Thelen 2003 as in OpenSim's `Thelen2003Muscle`: 5), > 0.
     pub shape: f64,
 }
 
@@ -225,7 +227,7 @@ mod tests {
                 slack_length: 0.05,
                 force_at_strain: 30.0,
                 strain: 0.6,
-                shape: 4.0,
+                shape: 5.0,
             }),
             ParallelLaw::Table(Table::new(
                 vec![0.05, 0.052, 0.055, 0.06],
@@ -246,8 +248,13 @@ mod tests {
             assert!(law.force(s + 1e-3) > 0.0, "{law:?}");
         }
         // Thelen: F_0 at the strain eps_0; Haeufle: K · u^2.5.
-        let thelen = ExponentialParallel { slack_length: 0.05, force_at_strain: 30.0, strain: 0.6, shape: 4.0 };
+        let thelen = ExponentialParallel { slack_length: 0.05, force_at_strain: 30.0, strain: 0.6, shape: 5.0 };
         assert!((thelen.force(0.05 * 1.6) - 30.0).abs() < 1e-12);
+        // OpenSim's Thelen2003Muscle::calcfpe at lceN = 1.3 with e0 = 0.6, kpe = 5:
+        // (exp(5 · 0.3 / 0.6) - 1) / (exp(5) - 1) = (e^2.5 - 1) / (e^5 - 1) = 0.075858.
+        let by_hand = (2.5f64.exp() - 1.0) / (5f64.exp() - 1.0);
+        assert!((by_hand - 0.075_858).abs() < 1e-6, "{by_hand}");
+        assert!((thelen.force(0.05 * 1.3) / 30.0 - by_hand).abs() < 1e-14);
         let power = PowerParallel { slack_length: 0.05, stiffness: 3e6, exponent: 2.5 };
         assert!((power.force(0.06) - 3e6 * 0.01f64.powf(2.5)).abs() < 1e-12);
         let linear = LinearParallel { slack_length: 0.05, stiffness: 2000.0 };

@@ -81,3 +81,42 @@ fn bad_eccentric_fields_name_field_value_and_rule() {
     let e = s.muscle().eccentric.unwrap();
     assert_eq!((e.force_ratio, e.slope_ratio, e.floor), (1.5, 2.0, 1.0));
 }
+
+/// Issue 35: a passive stretch lengthens the AE against the damper of the model without
+/// the branch (the floor is `d_PDE(G)` at `q = 0`), so `passive-stretch-pee` with
+/// `muscle.eccentric` follows the run without it. Before, the floor was `1e-3 D_PDE,max`
+/// at every activation: `F_M(0.2 s)` fell from 21.43 to 6.21 N and the steps rose from
+/// 211 to 2785.
+#[test]
+fn a_passive_stretch_keeps_its_damping_with_the_branch() {
+    const PEE: &str = include_str!("../../../../scenarios/passive-stretch-pee.json");
+    let run = |eccentric: bool| {
+        let mut v: Value = serde_json::from_str(PEE).unwrap();
+        if eccentric {
+            v["muscle"]["eccentric"] = json!({});
+        }
+        let p = Problem::new(&Scenario::from_value(&v).unwrap()).unwrap();
+        let mut sink = VecSink::default();
+        let r = integrate::run(&p, &mut sink, &Control::default());
+        assert!(r.outcome.is_ok(), "{:?}", r.outcome);
+        (sink.samples, r)
+    };
+    let (plain, r_plain) = run(false);
+    let (branch, r_branch) = run(true);
+    let at = |s: &[crate::problem::Sample], t: f64| {
+        s.iter().min_by(|a, b| (a.state.t - t).abs().total_cmp(&(b.state.t - t).abs())).unwrap().state
+    };
+    // During the passive stretch (0.1-0.3 s) and after the tetanus (from 1.0 s): within
+    // 1 % (in fact to the solver's tolerance: the two right-hand sides differ in the last
+    // bits only while q = 0).
+    for t in [0.15, 0.2, 0.3, 0.5] {
+        let (a, b) = (at(&plain, t).f_m, at(&branch, t).f_m);
+        assert!((a - b).abs() < 1e-6 * a, "t = {t}: {a} vs {b}");
+    }
+    assert!((at(&plain, 0.2).f_m - 21.43).abs() < 0.01, "{}", at(&plain, 0.2).f_m);
+    let (a, b) = (at(&plain, 1.3).f_m, at(&branch, 1.3).f_m);
+    assert!((a - b).abs() < 0.01 * a, "end: {a} vs {b}");
+    // No stiffening from a vanishing floor: about as many steps.
+    let (n_plain, n_branch) = (r_plain.stats.steps, r_branch.stats.steps);
+    assert!(n_branch as f64 <= 1.5 * n_plain as f64, "{n_branch} steps vs {n_plain}");
+}

@@ -157,3 +157,79 @@ fn bad_pee_fields_name_field_value_and_rule() {
     assert_eq!(e.len(), 1);
     assert!(e[0].starts_with("muscle.parallel = {...}: is not available together with muscle.serial_damping"), "{e:?}");
 }
+
+/// Haeufle et al.'s (2014) PEE parameters (issue 35): `L_PEE,0 = 0.9 l_opt`,
+/// `nu_PEE = 2.5`, `F_PEE = 2 F_max` at `(1 + ΔW_limb,des) l_opt = 1.35 l_opt`.
+const HAEUFLE: &str = r#"{"law": "power", "rest_length_rel": 0.9, "exponent": 2.5, "force_rel": 2.0, "stretch_rel": 1.35, "l_opt": 0.05}"#;
+
+/// By hand from their formula, `K_PEE = F_PEE F_max / (l_opt (1 + ΔW_des - L_PEE,0))^nu`
+/// with `F_max = 30 N`, `l_opt = 50 mm`: `(0.05 · 0.45)^2.5 = 0.0225² · 0.15 = 7.59375e-5`,
+/// `K = 60 / 7.59375e-5 = 790123.4568 N/m^2.5`; at `l_AE = 1.1 l_opt = 55 mm`,
+/// `F = K · 0.01^2.5 = 7.9012346 N` (passive-stretch-pee's own constants give 26.5 N there).
+#[test]
+fn haeufles_own_pee_parameters_give_the_hand_computed_force() {
+    use crate::laws::{ParallelElastic, ParallelLaw};
+    let pee: Value = serde_json::from_str(HAEUFLE).unwrap();
+    let s =
+        Scenario::from_value(&scenario(pee, json!(0.0), json!({"type": "isometric", "length": 0.06}), 0.1)).unwrap();
+    let Some(ParallelLaw::Power(law)) = &s.muscle().parallel else { panic!("{:?}", s.muscle().parallel) };
+    assert!((law.slack_length - 0.045).abs() < 1e-15, "{}", law.slack_length);
+    assert!((law.stiffness - 790_123.456_790_123).abs() < 1e-6, "{}", law.stiffness);
+    assert!((law.force(0.055) - 7.901_234_567_901_23).abs() < 1e-12, "{}", law.force(0.055));
+    // The stated point: F_PEE F_max = 60 N at 1.35 l_opt.
+    assert!((law.force(1.35 * 0.05) - 60.0).abs() < 1e-10, "{}", law.force(0.0675));
+    assert_eq!(law.force(0.045), 0.0);
+    // The same law in its own constants runs bit for bit the same.
+    let own = json!({"law": "power", "slack_length": law.slack_length, "stiffness": law.stiffness, "exponent": 2.5});
+    let stretch = json!({"type": "length_table", "points": [[0.0, 0.06], [0.05, 0.066], [0.1, 0.066]]});
+    let pee: Value = serde_json::from_str(HAEUFLE).unwrap();
+    let (_, a, _) = run(&scenario(pee, json!(0.0), stretch.clone(), 0.1));
+    let (_, b, _) = run(&scenario(own, json!(0.0), stretch, 0.1));
+    assert_eq!(a.last().unwrap().state.f_m.to_bits(), b.last().unwrap().state.f_m.to_bits());
+    // Without its own l_opt the bell curve's is taken.
+    let mut v = scenario(
+        json!({"law": "power", "rest_length_rel": 0.9, "exponent": 2.5, "force_rel": 2.0, "stretch_rel": 1.35}),
+        json!(0.0),
+        json!({"type": "isometric", "length": 0.06}),
+        0.1,
+    );
+    v["muscle"]["force_length"] = json!({"law": "bell", "l_opt": 0.05,
+        "ascending": {"width": 0.35, "exponent": 3.0}, "descending": {"width": 0.35, "exponent": 1.5}});
+    let s = Scenario::from_value(&v).unwrap();
+    let Some(ParallelLaw::Power(bell)) = &s.muscle().parallel else { panic!() };
+    assert_eq!((bell.slack_length, bell.stiffness), (law.slack_length, law.stiffness));
+}
+
+#[test]
+fn bad_haeufle_pee_fields_name_field_value_and_rule() {
+    let with = |edit: &dyn Fn(&mut Value)| {
+        let mut pee: Value = serde_json::from_str(HAEUFLE).unwrap();
+        edit(&mut pee);
+        issues(&scenario(pee, json!(0.0), json!({"type": "isometric", "length": 0.06}), 0.1))
+    };
+    let e = with(&|p| p["stretch_rel"] = json!(0.8));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("muscle.parallel.stretch_rel = 0.8: must be > rest_length_rel = 0.9"), "{e:?}");
+    let e = with(&|p| p["force_rel"] = json!(-2));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("muscle.parallel.force_rel = -2") && e[0].ends_with("must be > 0"), "{e:?}");
+    let e = with(&|p| p["exponent"] = json!(0.5));
+    assert!(e.len() == 1 && e[0].starts_with("muscle.parallel.exponent = 0.5: must be >= 1"), "{e:?}");
+    // Both forms at once: each of the law's own fields is named.
+    let e = with(&|p| p["stiffness"] = json!(1.5e7));
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(e[0].starts_with("muscle.parallel.stiffness = ") && e[0].contains("not both"), "{e:?}");
+    // No l_opt and no bell curve to take it from.
+    let e = with(&|p| {
+        p.as_object_mut().unwrap().remove("l_opt");
+    });
+    assert_eq!(e, ["muscle.parallel.l_opt = <missing>: is required with rest_length_rel unless muscle.force_length is a bell curve (whose l_opt is then used)"]);
+    // Missing fields are all reported.
+    let e = with(&|p| {
+        let m = p.as_object_mut().unwrap();
+        m.remove("force_rel");
+        m.remove("stretch_rel");
+    });
+    assert_eq!(e.len(), 2, "{e:?}");
+    assert!(e.iter().all(|i| i.ends_with("is required")), "{e:?}");
+}

@@ -161,7 +161,7 @@ fn muscle(v: &Value, is: &mut Issues) -> Option<Muscle> {
     let c_h0 = o.opt_num("c_h0", Rule::NonNegative, is);
     let parallel = match o.get("parallel") {
         None => Some(None),
-        Some(p) => parallel(p, is).map(Some),
+        Some(p) => parallel(p, f_ae_max, force_length.as_ref(), is).map(Some),
     };
     let eccentric = match o.get("eccentric") {
         None => Some(None),

@@ -8,6 +8,8 @@
 //! * times of events (`activation.points`, `protocol.steps`, `protocol.release`, ...)
 //!   must increase strictly and lie within `duration`;
 //! * table abscissae must increase strictly, and SE and PEE table forces too;
+//! * the PEE power law in Haeufle's form needs `stretch_rel > rest_length_rel`, and
+//!   `l_opt` unless the force-length law is a bell curve;
 //! * `muscle.parallel` and `muscle.serial_damping` exclude each other;
 //! * the initial muscle length must exceed the SE slack length, `initial.l_se` must be
 //!   below it, and `duration · output.rate` may give at most 2e8 samples;
@@ -223,7 +225,15 @@ fn parallel() -> Value {
                     "stiffness": positive("K_PEE in N/m^exponent."),
                     "exponent": num("Exponent nu, dimensionless, >= 1.", json!({"minimum": 1})),
                 }), &["slack_length", "stiffness", "exponent"]),
-            variant("law", "exponential", "Thelen (2003): F_PEE = force_at_strain · (exp(shape · e) - 1) / (exp(shape) - 1) with e = (l_AE - slack_length) / (strain · slack_length), above slack (Thelen: strain 0.6, shape 4).",
+            variant("law", "power", "The power law in Haeufle et al.'s (2014) own parameters (Table 1 there: rest_length_rel 0.9, exponent 2.5, force_rel 2 at stretch_rel 1.35): slack_length = rest_length_rel · l_opt, stiffness = force_rel · f_ae_max / (l_opt · (stretch_rel - rest_length_rel))^exponent. Not together with slack_length or stiffness; stretch_rel must exceed rest_length_rel (checker).",
+                json!({
+                    "rest_length_rel": positive("Rest (slack) length of the PEE over l_opt (Haeufle's L_PEE,0), dimensionless."),
+                    "exponent": num("Exponent nu_PEE, dimensionless, >= 1.", json!({"minimum": 1})),
+                    "force_rel": positive("Force over f_ae_max reached at stretch_rel (Haeufle's F_PEE), dimensionless."),
+                    "stretch_rel": positive("AE length over l_opt at which the force is force_rel · f_ae_max (Haeufle: 1 + ΔW_limb,des), dimensionless, > rest_length_rel (checker)."),
+                    "l_opt": positive("Optimal AE length in m; default the bell force-length curve's l_opt (required with any other force-length law)."),
+                }), &["rest_length_rel", "exponent", "force_rel", "stretch_rel"]),
+            variant("law", "exponential", "Thelen (2003): F_PEE = force_at_strain · (exp(shape · e) - 1) / (exp(shape) - 1) with e = (l_AE - slack_length) / (strain · slack_length), above slack (Thelen 2003 and OpenSim's Thelen2003Muscle: strain 0.6, shape 5).",
                 json!({
                     "slack_length": positive("Slack length in m."),
                     "force_at_strain": positive("Force in N at the strain `strain`."),

@@ -43,6 +43,7 @@ macro_rules! shipped {
 
 /// Every shipped scenario, top-level files first, then the sub-folders, each sorted.
 pub const ALL: &[Shipped] = &[
+    shipped!("eccentric-katz.json"),
     shipped!("eccentric-stretch.json"),
     shipped!("gearing-median-piglet.json"),
     shipped!("isometric-tetanus-first-order.json"),

@@ -29,7 +29,9 @@ impl<R: Real> Lifted<'_, R> {
             let span = (force_ratio - 1.0) * f0;
             let d =
                 if (g - f0).re() < span.re() { slope_ratio * self.d_pde(f0) * ((g - f0) / span).rsub(1.0) } else { z };
-            let d = d.max(floor);
+            // The floor of `EccentricDamping::floor_at`, 1 / ((1 - a) / d_PDE(G) + a / d_1).
+            let a = (f0 / self.f_ae_max).min(R::cst(1.0));
+            let d = d.max(R::cst(1.0) / (a.rsub(1.0) / self.d_pde(g) + a / floor));
             ((g - f0) / d, d)
         } else {
             let d = self.d_pde(g.max(z));

@@ -124,6 +124,17 @@ pub fn field_of(path: &str, scenario: &Scenario) -> Result<Field, SensitivityErr
             (ForceLengthLaw::Table(_), _) => return Err(unsupported(path, TABLE)),
             _ => return Err(unsupported(path, "not a numeric parameter of this force-length law")),
         },
+        // Haeufle's form of the power law (issue 35) derives K from the exponent: a
+        // derivative at fixed K would not be the one its fields ask for.
+        ("muscle", r)
+            if r.starts_with("parallel.")
+                && scenario.resolved().pointer("/muscle/parallel/rest_length_rel").is_some() =>
+        {
+            return Err(unsupported(
+                path,
+                "the power law is given in Haeufle et al.'s form (rest_length_rel, force_rel, stretch_rel): its parameters are not differentiable; give slack_length, stiffness and exponent instead",
+            ))
+        }
         ("muscle", r) if r.starts_with("parallel.") => match (&m.parallel, &r["parallel.".len()..]) {
             (Some(ParallelLaw::Linear(_) | ParallelLaw::Power(_)), "stiffness") => Field::PeeStiffness,
             (Some(ParallelLaw::Linear(_) | ParallelLaw::Power(_)), "slack_length") => Field::PeeSlack,
