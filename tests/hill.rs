@@ -210,7 +210,7 @@ fn validate_passes_every_check() {
     assert_eq!(j["passed"], true);
     let groups: std::collections::BTreeSet<_> =
         j["checks"].as_array().unwrap().iter().map(|c| c["group"].as_str().unwrap().to_string()).collect();
-    for g in ["paper", "steady", "bidirectional", "eq11", "energy", "integrators"] {
+    for g in ["paper", "steady", "bidirectional", "eq11", "pee", "eccentric", "energy", "integrators"] {
         assert!(groups.contains(g), "group {g} missing");
     }
     // Issue 15: no A, B or F_M,0 row of `steady` or `bidirectional` is looser than rel 2e-5,
@@ -247,7 +247,22 @@ fn validate_fails_with_every_injected_fault() {
         let j = json(&o);
         assert_eq!(j["fault"], t.as_str());
         assert!(j["failed"].as_u64().unwrap() > 0 && j["passed"] == false, "{t}");
+        // Issue 35: the PEE and eccentric faults are seen by their closed-form rows (the
+        // energy balance and the integrators cannot see a consistently wrong law).
+        let failed_groups: std::collections::BTreeSet<&str> = j["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["pass"] != true)
+            .map(|c| c["group"].as_str().unwrap())
+            .collect();
+        match t.as_str() {
+            "pee-force" => assert!(failed_groups.contains("pee"), "{t}: {failed_groups:?}"),
+            "eccentric-plateau" => assert!(failed_groups.contains("eccentric"), "{t}: {failed_groups:?}"),
+            _ => {}
+        }
     }
+    assert!(terms.contains(&"pee-force".to_string()) && terms.contains(&"eccentric-plateau".to_string()), "{terms:?}");
     // No value: the damping slope of Eq. 4.
     let o = sedof(&root(), &["validate", "--json", "--inject-fault"]);
     assert_eq!(o.status.code(), Some(1));

@@ -36,7 +36,7 @@ pub fn run(args: &ValidateArgs) -> CliResult {
         None => None,
         Some("list") => {
             for f in Fault::ALL {
-                println!("{:<14} {}", f.name(), f.describe());
+                println!("{:<18} {}", f.name(), f.describe());
             }
             return Ok(code::OK);
         }

@@ -50,9 +50,10 @@ impl Lengthening {
     pub fn reach(&self) -> String {
         match self.eccentric {
             Some(e) => format!(
-                "muscle.eccentric: force ratio {}, slope ratio {} (Haeufle et al. 2014); the force stays below {} F_M,0 at every speed until the damping floor ({} N*s/m) takes over at {:.4} m/s",
+                "muscle.eccentric: force ratio {}, slope ratio {} ({}); the force stays below {} F_M,0 at every speed until the damping floor ({} N*s/m) takes over at {:.4} m/s",
                 e.force_ratio,
                 e.slope_ratio,
+                e.source(),
                 e.force_ratio,
                 e.floor,
                 self.floor_speed().unwrap_or(0.0)
@@ -173,7 +174,30 @@ mod tests {
         assert!(lo >= 1.4 && hi <= 1.9, "{lo} {hi}");
         let r = l.slope_ratio.unwrap();
         assert!((r - 2.0).abs() < 0.02, "{r}");
-        assert!(l.reach().contains("force ratio 1.5"));
+        assert!(
+            l.reach().contains("force ratio 1.5, slope ratio 2 (van Soest & Bobbert 1993, as in Haeufle"),
+            "{}",
+            l.reach()
+        );
+    }
+
+    /// Issue 35: the shipped Katz scenario (force ratio 1.8, slope ratio 6) holds a plateau
+    /// near 1.8 F_M,0 and no ramp of the sweep lies above it; the label names Katz.
+    #[test]
+    fn the_katz_scenario_plateaus_near_one_point_eight() {
+        let text = sedof_core::scenario::shipped::find("eccentric-katz").unwrap().text;
+        let s = Setup::new(&Scenario::from_json(text).unwrap()).unwrap();
+        let l = run(&s, 5, &Settle::default(), 2, None, &|| {}).unwrap();
+        for (p, closed) in &l.points {
+            assert!(p.settled, "{p:?}");
+            assert!((p.f_m - closed).abs() < 1e-5 * closed, "v = {}: {} vs {closed}", p.job.target, p.f_m);
+            assert!(p.f_m / l.f_m0 < 1.8, "v = {}: {}", p.job.target, p.f_m / l.f_m0);
+        }
+        let (lo, hi) = l.plateau.unwrap();
+        assert!(lo > 1.75 && hi < 1.8, "{lo} {hi}");
+        let r = l.slope_ratio.unwrap();
+        assert!((r - 6.0).abs() < 0.06, "{r}");
+        assert!(l.reach().contains("force ratio 1.8, slope ratio 6 (Katz 1939)"), "{}", l.reach());
     }
 
     #[test]

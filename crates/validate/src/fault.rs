@@ -6,7 +6,7 @@
 //! parameters or through wrapper force laws (the `Custom` variants of the law enums), so
 //! production types carry no test hooks.
 
-use sedof_core::laws::{ForceLength, ForceLengthLaw, SerialElastic, SerialLaw};
+use sedof_core::laws::{ForceLength, ForceLengthLaw, ParallelElastic, ParallelLaw, SerialElastic, SerialLaw};
 use sedof_core::model::{Closure, Muscle};
 use std::sync::Arc;
 
@@ -27,11 +27,24 @@ pub enum Fault {
     Kappa,
     /// Stored energy of the SE law 1 % high, its force unchanged (a wrapper SE law).
     SeEnergy,
+    /// Force of the PEE law 1 % high, its stiffness and energy with it (a consistently
+    /// wrong wrapper law; muscles with a PEE only).
+    PeeForce,
+    /// Plateau `F_e` of the eccentric branch raised by 1 % (muscles with the branch only).
+    EccentricPlateau,
 }
 
 impl Fault {
     /// Every fault, the default first.
-    pub const ALL: [Fault; 5] = [Fault::PdeSlope, Fault::PdeOffset, Fault::ActiveForce, Fault::Kappa, Fault::SeEnergy];
+    pub const ALL: [Fault; 7] = [
+        Fault::PdeSlope,
+        Fault::PdeOffset,
+        Fault::ActiveForce,
+        Fault::Kappa,
+        Fault::SeEnergy,
+        Fault::PeeForce,
+        Fault::EccentricPlateau,
+    ];
 
     /// The name on the command line.
     pub fn name(self) -> &'static str {
@@ -41,6 +54,8 @@ impl Fault {
             Fault::ActiveForce => "active-force",
             Fault::Kappa => "kappa",
             Fault::SeEnergy => "se-energy",
+            Fault::PeeForce => "pee-force",
+            Fault::EccentricPlateau => "eccentric-plateau",
         }
     }
 
@@ -52,6 +67,10 @@ impl Fault {
             Fault::ActiveForce => "active force F_AE = q F_AE,max f_L +1 % (wrapper force-length law)",
             Fault::Kappa => "gearing ratio kappa of Eqs. 6-9 +1 % (gearing closure only)",
             Fault::SeEnergy => "stored energy of the SE law +1 %, force unchanged (wrapper SE law)",
+            Fault::PeeForce => {
+                "force of the PEE law +1 %, stiffness and energy with it (wrapper PEE law; muscles with a PEE)"
+            }
+            Fault::EccentricPlateau => "plateau F_e of the eccentric branch +1 % (muscles with muscle.eccentric)",
         }
     }
 
@@ -88,6 +107,16 @@ impl Fault {
                 let inner = m.serial.clone();
                 m.serial = SerialLaw::Custom(Arc::new(MisstatedEnergy { inner, factor: k }));
             }
+            Fault::PeeForce => {
+                if let Some(inner) = m.parallel.take() {
+                    m.parallel = Some(ParallelLaw::Custom(Arc::new(ScaledParallel { inner, factor: k })));
+                }
+            }
+            Fault::EccentricPlateau => {
+                if let Some(e) = &mut m.eccentric {
+                    e.force_ratio *= k;
+                }
+            }
         }
     }
 }
@@ -105,6 +134,28 @@ impl ForceLength for ScaledForceLength {
     }
     fn slope(&self, l: f64) -> f64 {
         self.factor * self.inner.slope(l)
+    }
+}
+
+/// A PEE law scaled as a whole: force, stiffness and energy agree with each other.
+#[derive(Debug)]
+struct ScaledParallel {
+    inner: ParallelLaw,
+    factor: f64,
+}
+
+impl ParallelElastic for ScaledParallel {
+    fn force(&self, l: f64) -> f64 {
+        self.factor * self.inner.force(l)
+    }
+    fn stiffness(&self, l: f64) -> f64 {
+        self.factor * self.inner.stiffness(l)
+    }
+    fn energy(&self, l: f64) -> f64 {
+        self.factor * self.inner.energy(l)
+    }
+    fn slack_length(&self) -> f64 {
+        self.inner.slack_length()
     }
 }
 
@@ -144,7 +195,13 @@ mod tests {
                        "serial": {"law": "linear", "slack_length": 0.01, "stiffness": 30000},
                        "closure": {"type": "gearing", "kappa": 0.2}},
             "activation": 1.0, "protocol": {"type": "isometric", "length": 0.06}}"#;
-        Scenario::from_json(text).unwrap().muscle().clone()
+        let mut m = Scenario::from_json(text).unwrap().muscle().clone();
+        // A PEE and the eccentric branch set directly (the checker would refuse the branch
+        // under gearing; `apply` does not check).
+        m.parallel =
+            Some(ParallelLaw::Linear(sedof_core::laws::LinearParallel { slack_length: 0.05, stiffness: 2000.0 }));
+        m.eccentric = Some(sedof_core::laws::EccentricDamping { force_ratio: 1.5, slope_ratio: 2.0, floor: 1.0 });
+        m
     }
 
     #[test]
@@ -154,20 +211,37 @@ mod tests {
             let mut m = muscle();
             f.apply(&mut m);
             let rel = |a: f64, b: f64| (a - b) / b;
-            let slope = rel(m.pde.slope(), nominal.pde.slope());
-            let offset = rel(m.pde.offset(), nominal.pde.offset());
-            let fl = rel(m.force_length.value(0.05), nominal.force_length.value(0.05));
-            let kappa = rel(m.closure.hill_kappa(), nominal.closure.hill_kappa());
-            let energy = rel(m.serial.energy(0.011), nominal.serial.energy(0.011));
+            let pee = |m: &Muscle, l: f64| m.parallel.as_ref().unwrap().force(l);
+            let ecc = |m: &Muscle| m.eccentric.unwrap();
+            let terms = [
+                rel(m.pde.slope(), nominal.pde.slope()),
+                rel(m.pde.offset(), nominal.pde.offset()),
+                rel(m.force_length.value(0.05), nominal.force_length.value(0.05)),
+                rel(m.closure.hill_kappa(), nominal.closure.hill_kappa()),
+                rel(m.serial.energy(0.011), nominal.serial.energy(0.011)),
+                rel(pee(&m, 0.055), pee(&nominal, 0.055)),
+                rel(ecc(&m).force_ratio, ecc(&nominal).force_ratio),
+            ];
             let force = rel(m.serial.force(0.011), nominal.serial.force(0.011));
-            let changed = [slope, offset, fl, kappa, energy].map(|x| (x - FAULT_SIZE).abs() < 1e-12);
-            let unchanged = [slope, offset, fl, kappa, energy].map(|x| x.abs() < 1e-12);
             let which = Fault::ALL.iter().position(|g| *g == f).unwrap();
-            for i in 0..5 {
-                assert!(if i == which { changed[i] } else { unchanged[i] }, "{}: term {i}", f.name());
+            for (i, x) in terms.iter().enumerate() {
+                let ok = if i == which { (x - FAULT_SIZE).abs() < 1e-12 } else { x.abs() < 1e-12 };
+                assert!(ok, "{}: term {i} changed by {x}", f.name());
             }
             assert!(force.abs() < 1e-15, "{}: SE force must stay", f.name());
             assert_eq!(Fault::from_name(f.name()), Some(f));
+            // The PEE fault keeps the law consistent: stiffness and energy scale with it.
+            if f == Fault::PeeForce {
+                let p = m.parallel.as_ref().unwrap();
+                let q = nominal.parallel.as_ref().unwrap();
+                assert!((p.stiffness(0.055) / q.stiffness(0.055) - 1.01).abs() < 1e-12);
+                assert!((p.energy(0.055) / q.energy(0.055) - 1.01).abs() < 1e-12);
+            }
         }
+        // The other eccentric parameters stay.
+        let mut m = muscle();
+        Fault::EccentricPlateau.apply(&mut m);
+        let (e, n) = (m.eccentric.unwrap(), nominal.eccentric.unwrap());
+        assert_eq!((e.slope_ratio, e.floor), (n.slope_ratio, n.floor));
     }
 }

@@ -10,6 +10,9 @@
 //!   reached *dynamically* — quick releases against a hanging mass and isovelocity ramps
 //!   through the elastic SE — fitted with Eq. (10) and compared with Eqs. (13)-(14) and
 //!   Eq. (11) written out apart from `analytic.rs` ([`paper_eqs`]).
+//! * `pee`, `eccentric` ([`closed_form`]): the passive equilibrium of each PEE law and
+//!   the steady lengthening force of the eccentric branch, reached dynamically, against
+//!   their closed forms from the nominal laws (issue 35).
 //! * `energy`, `integrators` ([`shipped`]): every shipped scenario closes its energy
 //!   balance, and every method follows the same trajectory on the output grid.
 //!
@@ -19,6 +22,7 @@
 #![warn(missing_docs)]
 
 mod check;
+pub mod closed_form;
 pub mod fault;
 pub mod paper;
 pub mod paper_eqs;
@@ -60,6 +64,7 @@ impl Outcome {
 pub fn run(input: &Input) -> Result<Outcome, String> {
     let mut checks = paper::checks();
     let analyses = steady::checks(&mut checks, input.fault, input.threads)?;
+    closed_form::checks(&mut checks, input.fault, input.threads)?;
     shipped::checks(&mut checks, &input.scenarios, input.fault);
     Ok(Outcome { checks, analyses })
 }
