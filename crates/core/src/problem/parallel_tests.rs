@@ -233,3 +233,21 @@ fn bad_haeufle_pee_fields_name_field_value_and_rule() {
     assert_eq!(e.len(), 2, "{e:?}");
     assert!(e.iter().all(|i| i.ends_with("is required")), "{e:?}");
 }
+
+/// In Haeufle's form `K` follows from the exponent, so derivatives of the PEE's
+/// parameters are refused with the reason; the law's own constants keep theirs.
+#[test]
+fn haeufles_form_refuses_pee_derivatives_with_the_reason() {
+    use crate::sensitivity::field_of;
+    let pee: Value = serde_json::from_str(HAEUFLE).unwrap();
+    let s =
+        Scenario::from_value(&scenario(pee, json!(0.0), json!({"type": "isometric", "length": 0.06}), 0.1)).unwrap();
+    for path in ["muscle.parallel.exponent", "muscle.parallel.stiffness", "muscle.parallel.rest_length_rel"] {
+        let e = field_of(path, &s).unwrap_err().to_string();
+        assert!(e.contains(path) && e.contains("Haeufle et al.'s form"), "{e}");
+    }
+    let own = json!({"law": "power", "slack_length": 0.045, "stiffness": 790123.0, "exponent": 2.5});
+    let s =
+        Scenario::from_value(&scenario(own, json!(0.0), json!({"type": "isometric", "length": 0.06}), 0.1)).unwrap();
+    assert!(field_of("muscle.parallel.exponent", &s).is_ok());
+}
