@@ -37,7 +37,7 @@ pub fn run(args: &ValidateArgs) -> CliResult {
         None => None,
         Some("list") => {
             for f in Fault::ALL {
-                say!("{:<14} {}", f.name(), f.describe());
+                say!("{:<18} {}", f.name(), f.describe());
             }
             return Ok(code::OK);
         }
