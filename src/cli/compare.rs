@@ -73,6 +73,7 @@ pub fn comparison_json(data: &Dataset, c: &Comparison) -> Value {
         "rms": c.rms,
         "max_abs": c.max_abs,
         "baseline_removed_N": c.baseline,
+        "model_baseline_removed_N": c.model_baseline,
         "release_s": c.alignment.release,
         "onset_s": c.alignment.onset,
     })
@@ -119,7 +120,11 @@ pub fn run(args: &CompareArgs, cancel: Arc<AtomicBool>) -> CliResult {
             c.max_abs
         );
         if c.baseline != 0.0 {
-            say!("passive baseline removed from the measured force: {:.3} N", c.baseline);
+            say!(
+                "baseline removed before the stimulus: {:.3} N from the measured force, {:.3} N from the simulated",
+                c.baseline,
+                c.model_baseline
+            );
         }
         say!("wrote {} and {}", svg.display(), csv.display());
     }

@@ -5,9 +5,14 @@
 //!   elastic element, so the passive force a long muscle carries before stimulation cannot
 //!   be produced; it is removed from the measured force as a constant baseline: the mean
 //!   of the measured samples before the stimulus onset (the first rise of the scenario's
-//!   activation or excitation), or 0 when the record starts after the onset. A scenario
-//!   with a parallel elastic element (`muscle.parallel`, issue 22) produces the passive
-//!   force itself: its record is compared as measured, without a baseline.
+//!   activation or excitation), or 0 when the record starts after the onset. The model
+//!   is treated alike (issue 34): a run that rests above zero force before the stimulus
+//!   (first-order activation's `q_min · F_AE,max · f_L`, Hatze's `q0`) has its own mean
+//!   over the same pre-stimulus record times removed, so only the stimulated rise is
+//!   compared on both sides; without that, a fit shifts `f_ae_max` and the time
+//!   constants to absorb the model's resting force. A scenario with a parallel elastic
+//!   element (`muscle.parallel`, issue 22) produces the passive force itself: record and
+//!   run are compared as they are, without a baseline on either side.
 //! * **Concentric** records are `v(t)` with `t = 0` at the release; the simulated
 //!   shortening velocity `-dl_M/dt` is read at `t_release + t`.
 //! * **Quick-release** records are phase-plane curves `F_M(v)` without a time axis. Each
@@ -116,6 +121,9 @@ pub struct Comparison {
     pub alignment: Alignment,
     /// Baseline removed from the measured y (isometric passive force), in N.
     pub baseline: f64,
+    /// Baseline removed from the simulated y (the run's own mean force at the record's
+    /// pre-stimulus times; isometric records with a `baseline` only), in N.
+    pub model_baseline: f64,
     /// One entry per measured point.
     pub points: Vec<Point>,
     /// The simulated signal in the record's coordinates (for plots).
@@ -146,23 +154,24 @@ pub fn rms_max(errors: &[f64]) -> (f64, f64) {
 pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> {
     let al = Alignment::new(&trace.scenario, data.kind)?;
     let duration = trace.scenario.duration();
-    let (baseline, points, curve) = match data.kind {
+    let (baseline, model_baseline, points, curve) = match data.kind {
         Kind::Isometric => {
             let needed = data.points.iter().fold(0.0_f64, |m, p| m.max(p.0));
             check_duration(data.kind, duration, needed)?;
-            let onset = al.onset.unwrap_or(f64::INFINITY);
-            let before: Vec<f64> = data.points.iter().filter(|p| p.0 < onset).map(|p| p.1).collect();
-            let passive_modelled = trace.scenario.muscle().parallel.is_some();
-            let baseline = if before.is_empty() || passive_modelled {
-                0.0
-            } else {
-                before.iter().sum::<f64>() / before.len() as f64
+            let (baseline, model_baseline) = match baseline_points(&trace.scenario, data) {
+                Some(before) => {
+                    let n = before.len() as f64;
+                    let rec = before.iter().map(|p| p.1).sum::<f64>() / n;
+                    let sim = before.iter().map(|p| interpolate(&trace.points, p.0, |q| q.f_m)).sum::<f64>() / n;
+                    (rec, sim)
+                }
+                None => (0.0, 0.0),
             };
             let pts: Vec<Point> = data
                 .points
                 .iter()
                 .map(|&(t, f)| {
-                    let sim = interpolate(&trace.points, t, |p| p.f_m);
+                    let sim = interpolate(&trace.points, t, |p| p.f_m) - model_baseline;
                     Point {
                         x: t,
                         measured_raw: f,
@@ -173,8 +182,8 @@ pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> 
                     }
                 })
                 .collect();
-            let curve = trace.points.iter().map(|p| (p.t, p.f_m)).collect();
-            (baseline, pts, curve)
+            let curve = trace.points.iter().map(|p| (p.t, p.f_m - model_baseline)).collect();
+            (baseline, model_baseline, pts, curve)
         }
         Kind::Concentric => {
             let t_r = al.release.expect("inertial");
@@ -189,7 +198,7 @@ pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> 
                 })
                 .collect();
             let curve = trace.points.iter().filter(|p| p.t >= t_r).map(|p| (p.t - t_r, -p.v_m)).collect();
-            (0.0, pts, curve)
+            (0.0, 0.0, pts, curve)
         }
         Kind::QuickRelease => {
             let t_r = al.release.expect("inertial");
@@ -208,12 +217,26 @@ pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> 
                     Point { x: v, measured_raw: f, measured: f, sim_x: sv, simulated: sf, error: sign * d * f_s }
                 })
                 .collect();
-            (0.0, pts, curve)
+            (0.0, 0.0, pts, curve)
         }
     };
     let errors: Vec<f64> = points.iter().map(|p: &Point| p.error).collect();
     let (rms, max_abs) = rms_max(&errors);
-    Ok(Comparison { alignment: al, baseline, points, curve, rms, max_abs })
+    Ok(Comparison { alignment: al, baseline, model_baseline, points, curve, rms, max_abs })
+}
+
+/// The record's points before the stimulus onset, over whose times an isometric
+/// record's and its run's baselines are averaged, or `None` when no baseline is removed
+/// (the record starts after the onset, or the model has a parallel elastic element and
+/// makes the passive force itself). Shared with the tangent of the comparison
+/// (`align_tangent.rs`).
+pub(crate) fn baseline_points(scenario: &Scenario, data: &Dataset) -> Option<Vec<(f64, f64)>> {
+    if data.kind != Kind::Isometric || scenario.muscle().parallel.is_some() {
+        return None;
+    }
+    let onset = onset(scenario.drive()).unwrap_or(f64::INFINITY);
+    let before: Vec<(f64, f64)> = data.points.iter().copied().filter(|p| p.0 < onset).collect();
+    (!before.is_empty()).then_some(before)
 }
 
 /// The phase-plane trajectory `(-dl_M/dt, F_M)` of the lift: from the release until the

@@ -4,14 +4,16 @@
 //! nearest point are those `compare` chooses; only their smooth dependence is
 //! differentiated (a change of segment is a kink of the residual, as for any gradient).
 //!
-//! * Isometric: `r = F(t) - F_meas`, `dr = dF(t)` interpolated alike.
+//! * Isometric: `r = F(t) - F_base - F_meas`, `dr = dF(t) - dF_base` interpolated alike
+//!   (`F_base` the run's mean at the record's pre-stimulus times, when a baseline is
+//!   removed).
 //! * Concentric: `r = -v(t_r + t) - v_meas`, `dr = -(dv(t_r + t) + v'(t_r + t) · dt_r)`
 //!   with `v'` the slope of the interpolated segment.
 //! * Quick release: `r = ± F_s · |P - Q|` in the scaled plane, `Q` the nearest point of
 //!   the trajectory; since `Q` minimises the distance, `d|P - Q| = -(P - Q)·dQ / |P - Q|`
 //!   with `dQ` interpolated on `Q`'s segment.
 
-use crate::align::{project_on_segment, AlignError, Alignment};
+use crate::align::{baseline_points, project_on_segment, AlignError, Alignment};
 use crate::data::{Dataset, Kind};
 use crate::sim::TracePoint;
 use sedof_core::scenario::Scenario;
@@ -36,7 +38,15 @@ pub fn compare_tangent(
 ) -> Result<Vec<f64>, AlignError> {
     let al = Alignment::new(scenario, data.kind)?;
     Ok(match data.kind {
-        Kind::Isometric => data.points.iter().map(|&(t, _)| interpolate(trace, dtrace, t, Signal::Force).0).collect(),
+        Kind::Isometric => {
+            // The run's own pre-stimulus mean is removed (`align::baseline_points`): so is
+            // its derivative.
+            let d_base = baseline_points(scenario, data).map_or(0.0, |before| {
+                before.iter().map(|p| interpolate(trace, dtrace, p.0, Signal::Force).0).sum::<f64>()
+                    / before.len() as f64
+            });
+            data.points.iter().map(|&(t, _)| interpolate(trace, dtrace, t, Signal::Force).0 - d_base).collect()
+        }
         Kind::Concentric => {
             let t_r = al.release.expect("inertial");
             data.points
