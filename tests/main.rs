@@ -21,5 +21,6 @@ mod plot;
 mod scenarios;
 mod scene;
 mod schema;
+mod sensitivity_cli;
 mod serial_damping;
 mod serve;

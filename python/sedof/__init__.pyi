@@ -109,6 +109,10 @@ class Sensitivities:
     @property
     def steps(self) -> int:
         """Accepted steps of the integration."""
+    @property
+    def headers(self) -> list[str]:
+        """The derivative columns `sedof run --sensitivity` writes,
+        `d(column)/d(path) [unit]`, path by path, then column by column."""
     def __getitem__(self, column: str) -> npt.NDArray[np.float64]:
         """A column of values over the samples."""
     def __contains__(self, column: str) -> bool: ...
@@ -191,6 +195,9 @@ def fit(
     weights: Literal["noise", "equal"] = "noise",
     profile: bool = False,
     profile_points: int = 9,
+    uncertainty: Literal["wald", "block-bootstrap"] = "wald",
+    replicates: int = 200,
+    seed: int = 1,
 ) -> dict[str, Any]:
     """Fits scenario parameters to measured records as `sedof fit --json` prints it
     (`profiles` added when `profile` is true); bad input raises ScenarioError."""

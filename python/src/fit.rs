@@ -8,6 +8,7 @@ use crate::json;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use sedof_core::scenario::shipped;
+use sedof_experiments::bootstrap::{Uncertainty, MIN_REPLICATES};
 use sedof_experiments::fit::{fit as fit_records, FitError, FitOptions};
 use sedof_experiments::fit_input::{InputError, Request};
 use sedof_experiments::noise::Weights;
@@ -46,7 +47,7 @@ fn input_error(py: Python<'_>, e: &InputError) -> PyErr {
 /// Fits scenario parameters to measured records, as `sedof fit ... --json` does, and
 /// returns its document (with `profiles` when `profile` is true).
 #[pyfunction]
-#[pyo3(signature = (scenario, data, params, *, bounds = None, sets = None, lift_off = false, max_iterations = 30, threads = None, weights = "noise", profile = false, profile_points = 9))]
+#[pyo3(signature = (scenario, data, params, *, bounds = None, sets = None, lift_off = false, max_iterations = 30, threads = None, weights = "noise", profile = false, profile_points = 9, uncertainty = "wald", replicates = 200, seed = 1))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -61,7 +62,23 @@ pub fn fit<'py>(
     weights: &str,
     profile: bool,
     profile_points: usize,
+    uncertainty: &str,
+    replicates: usize,
+    seed: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    // The same method and checks as `sedof fit --uncertainty --replicates --seed`.
+    let uncertainty = match uncertainty {
+        "wald" => Uncertainty::Wald,
+        "block-bootstrap" if replicates >= MIN_REPLICATES => Uncertainty::BlockBootstrap { replicates, seed },
+        "block-bootstrap" => {
+            return Err(PyValueError::new_err(format!("replicates = {replicates}: must be >= {MIN_REPLICATES}")))
+        }
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "uncertainty = {other:?}: must be \"wald\" or \"block-bootstrap\""
+            )))
+        }
+    };
     let weights = Weights::from_name(weights)
         .ok_or_else(|| PyValueError::new_err(format!("weights = {weights:?}: must be \"noise\" or \"equal\"")))?;
     if profile && profile_points < 3 {
@@ -81,7 +98,7 @@ pub fn fit<'py>(
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
     let outcome = crate::execute::offload(py, cancel, move || {
-        let mut opts = FitOptions { max_iterations, cancel: Some(flag), weights, ..FitOptions::default() };
+        let mut opts = FitOptions { max_iterations, cancel: Some(flag), weights, uncertainty, ..FitOptions::default() };
         if let Some(t) = threads {
             opts.threads = t;
         }

@@ -25,6 +25,8 @@ pub struct PySensitivities {
     derivatives: Py<PyArray3<f64>>,
     steps: u64,
     samples: usize,
+    /// The CSV header cells of `sedof run --sensitivity` for these directions.
+    headers: Vec<String>,
 }
 
 /// The index of a column, or a `KeyError` naming the columns there are.
@@ -85,6 +87,14 @@ impl PySensitivities {
     #[getter]
     fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// The column names `sedof run --sensitivity` writes for these derivatives,
+    /// `d(column)/d(path) [unit]`, path by path, then column by column: the order of
+    /// `derivatives.transpose(1, 0, 2).reshape(samples, -1)`.
+    #[getter]
+    fn headers(&self) -> Vec<String> {
+        self.headers.clone()
     }
 
     /// The column `name` over the samples (a view of `values`).
@@ -162,8 +172,11 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, paths: Vec<String>) -> PyResul
         // What the differentiated model does not cover (the error is non-exhaustive).
         _ => errors::from_message(py, origin, &e.to_string()),
     })?;
+    let headers = sedof_output::sensitivity::headers(&s.directions, &scenario.checked)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let (n, c, k) = (s.len(), COLUMNS.len(), s.directions.len());
     Ok(PySensitivities {
+        headers,
         directions: s.directions,
         t: PyArray1::from_vec(py, s.t).unbind(),
         values: PyArray1::from_vec(py, s.values).reshape([n, c])?.unbind(),

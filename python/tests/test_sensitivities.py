@@ -65,3 +65,23 @@ def test_bad_paths_and_options_are_refused_with_the_reason():
         s.derivative("muscle.r_pde", "f_m")
     with pytest.raises(KeyError, match="not a column"):
         s["nope"]
+
+
+def test_the_columns_are_those_of_the_command_line(tmp_path):
+    """Issue 34: `sedof run --sensitivity` writes the same derivatives under the names of
+    `Sensitivities.headers`, path by path, after the plain columns."""
+    import csv
+
+    from conftest import cli
+
+    out = tmp_path / "s.csv"
+    cli("run", "quick-release", "--no-output", "-q", "--csv", str(out), "--sensitivity", ",".join(PATHS))
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    s = sedof.run(sedof.Scenario.load("quick-release"), sensitivities=PATHS)
+    first = len(rows[0]) - len(s.headers)
+    assert rows[0][first:] == s.headers
+    assert "d(f_m)/d(muscle.f_ae_max) [1]" in s.headers
+    cli_values = np.array([[float(c) for c in r[first:]] for r in rows[1:]])
+    mine = s.derivatives.transpose(1, 0, 2).reshape(len(s), -1)
+    assert np.array_equal(cli_values, mine)

@@ -14,6 +14,7 @@ macro_rules! say {
 }
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sedof_experiments::bootstrap::Uncertainty;
 use sedof_experiments::fit::{self, Case, FitError, FitOptions, FitResult, Param, Progress};
 use sedof_experiments::fit_input::{Prepared, Request};
 use sedof_experiments::gradient::Gradient;
@@ -92,6 +93,33 @@ pub struct FitArgs {
     /// else finite differences (fit.json's `gradient` says which and why).
     #[arg(long, value_name = "sensitivity|fd", value_parser = parse_gradient)]
     pub gradient: Option<Gradient>,
+    /// How the parameters' uncertainty is stated: `wald` (the covariance s²(JᵀJ)⁻¹, which
+    /// assumes independent residuals) or `block-bootstrap` (also refits of resampled
+    /// residual blocks, which keep their autocorrelation: a `bootstrap` section in the
+    /// JSON beside the Wald errors).
+    #[arg(long, value_name = "wald|block-bootstrap", default_value = "wald", value_parser = ["wald", "block-bootstrap"])]
+    pub uncertainty: String,
+    /// Bootstrap refits (at least 20).
+    #[arg(long, value_name = "N", default_value_t = sedof_experiments::bootstrap::DEFAULT_REPLICATES)]
+    pub replicates: usize,
+    /// Seed of the bootstrap's resampling (the same seed gives the same result).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// The uncertainty method the flags ask for.
+fn uncertainty(args: &FitArgs) -> CliResult<Uncertainty> {
+    if args.uncertainty == "wald" {
+        return Ok(Uncertainty::Wald);
+    }
+    if args.replicates < sedof_experiments::bootstrap::MIN_REPLICATES {
+        return Err(CliError::invalid(anyhow!(
+            "--replicates {}: must be >= {}",
+            args.replicates,
+            sedof_experiments::bootstrap::MIN_REPLICATES
+        )));
+    }
+    Ok(Uncertainty::BlockBootstrap { replicates: args.replicates, seed: args.seed })
 }
 
 fn parse_gradient(s: &str) -> Result<Gradient, String> {
@@ -165,6 +193,7 @@ fn parse_weights(s: &str) -> Result<Weights, String> {
 /// Runs `sedof fit`.
 pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
     load::set_quiet(args.quiet);
+    let uncertainty = uncertainty(args)?;
     let Prepared { cases, params, .. } = prepare(args)?;
     let bar = ProgressBar::new_spinner();
     if args.quiet || !std::io::stderr().is_terminal() {
@@ -181,6 +210,7 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         cancel: Some(cancel),
         weights: args.weights,
         gradient: args.gradient.unwrap_or_default(),
+        uncertainty,
         ..FitOptions::default()
     };
     if let Some(t) = args.threads {
@@ -197,6 +227,9 @@ pub fn run(args: &FitArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
         Err(e) => return Err(CliError { code: code::SOLVER, error: anyhow!(e) }),
     };
+    for w in &r.warnings {
+        load::note(&format!("warning: {w}"));
+    }
     let mut summary = sedof_experiments::fit_report::to_json(&r);
     let profiles = if args.profile {
         let bar = ProgressBar::new_spinner();
@@ -268,7 +301,46 @@ fn print_text(r: &FitResult, records: usize) {
             p.param.upper
         );
     }
+    if let Some(b) = &r.bootstrap {
+        say!(
+            "  block bootstrap ({} replicates, seed {}, {} failed): standard error and 95 % percentile interval",
+            b.replicates,
+            b.seed,
+            b.failed
+        );
+        for (p, e) in r.params.iter().zip(&b.params) {
+            let ratio = p
+                .std_error
+                .filter(|s| *s > 0.0)
+                .map_or_else(String::new, |s| format!(", {:.2}x Wald", e.std_error / s));
+            say!("    {} ± {:.4e} [{:.6e}, {:.6e}]{ratio}", p.param.path, e.std_error, e.lower, e.upper);
+        }
+        for k in &b.blocks {
+            say!(
+                "    {}: lag-1 autocorrelation {:.3}, blocks of {} of {} points",
+                k.file,
+                k.lag1_autocorrelation,
+                k.block_length,
+                k.points
+            );
+        }
+    }
     print_correlations(r);
+    let step = r.newton_step.map_or_else(|| "n/a".to_string(), |s| format!("{s:.3e}"));
+    say!(
+        "  end: gradient_norm {:.3e}, remaining Gauss-Newton step {step} standard errors ({})",
+        r.gradient_norm,
+        if r.stationary { "stationary" } else { "NOT stationary" }
+    );
+    say!(
+        "  n_points {}, n_params {}, rss {:.6e}, aic {:.4}, bic {:.4}{}",
+        r.n_points,
+        r.n_params,
+        r.rss,
+        r.aic,
+        r.bic,
+        if r.on_bound { " (a parameter is on a bound: aic/bic do not hold)" } else { "" }
+    );
     if let (Some(b), Some(a), Some(k)) = (r.rms_before, r.rms_after, r.kind) {
         let u = k.error_unit();
         say!("  RMS over all points: {b:.4} {u} before, {a:.4} {u} after");

@@ -16,6 +16,7 @@ use sedof_core::integrate::{self, Control, RunError, Tee};
 use sedof_output::atomic::AtomicFile;
 use sedof_output::csv::CsvSink;
 use sedof_output::mcap::{self, McapOptions, McapSink, ScenarioFile};
+use sedof_output::sensitivity::SensitivityColumns;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -104,6 +105,38 @@ pub struct RunArgs {
     /// progress bar); errors are still printed.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Derivatives with respect to scenario paths (as `sedof fit --param` takes them):
+    /// the CSV gains a column `d(QUANTITY)/d(PATH) [UNIT]` per path and quantity, after the
+    /// plain columns (docs/experiments.md, "Sensitivities from the command line").
+    /// Repeatable; needs --csv.
+    #[arg(long = "sensitivity", value_name = "PATH[,PATH...]", value_delimiter = ',', requires = "csv")]
+    pub sensitivity: Vec<String>,
+}
+
+/// The sensitivity columns of `--sensitivity`: a run with forward sensitivities before
+/// the plain run (an unsupported path is refused with the reason, exit 2).
+fn sensitivity_columns(
+    args: &RunArgs,
+    scenario: &sedof_core::scenario::Scenario,
+    cancel: &Arc<AtomicBool>,
+) -> CliResult<Option<SensitivityColumns>> {
+    if args.sensitivity.is_empty() {
+        return Ok(None);
+    }
+    use sedof_core::sensitivity::{self, SensitivityError};
+    let paths: Vec<&str> = args.sensitivity.iter().map(String::as_str).collect();
+    let refused = |e: SensitivityError| CliError::invalid(anyhow!("--sensitivity: {e}"));
+    let dirs = sensitivity::directions(&paths, scenario).map_err(refused)?;
+    sensitivity::check(scenario, &dirs).map_err(refused)?;
+    let s = sensitivity::run_directions(scenario, &dirs, &Control { cancel: Some(cancel.clone()) }).map_err(
+        |e| match e {
+            SensitivityError::Unsupported { .. } | SensitivityError::Column { .. } | SensitivityError::Setup(_) => {
+                refused(e)
+            }
+            e => CliError { code: code::SOLVER, error: anyhow!("--sensitivity: {e}") },
+        },
+    )?;
+    SensitivityColumns::new(s, scenario).map(Some).map_err(refused)
 }
 
 /// Where one output goes.
@@ -247,10 +280,14 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
         None => None,
     };
+    let sensitivity = sensitivity_columns(args, &scenario, &cancel)?;
     let mut csv = match &csv_target {
         Some(t) => Some(
-            CsvSink::from_file(t.open().map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?)
-                .map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?,
+            CsvSink::with_sensitivity(
+                t.open().map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?,
+                sensitivity,
+            )
+            .map_err(|e| CliError::runtime(anyhow!("--csv {}: {e}", t.arg())))?,
         ),
         None => None,
     };

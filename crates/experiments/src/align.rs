@@ -231,11 +231,17 @@ pub fn compare(trace: &Trace, data: &Dataset) -> Result<Comparison, AlignError> 
 /// makes the passive force itself). Shared with the tangent of the comparison
 /// (`align_tangent.rs`).
 pub(crate) fn baseline_points(scenario: &Scenario, data: &Dataset) -> Option<Vec<(f64, f64)>> {
+    baseline_indices(scenario, data).map(|idx| idx.into_iter().map(|i| data.points[i]).collect())
+}
+
+/// The indices of [`baseline_points`] in the record (shared with the bootstrap, which
+/// recomputes the baseline of each resampled record).
+pub(crate) fn baseline_indices(scenario: &Scenario, data: &Dataset) -> Option<Vec<usize>> {
     if data.kind != Kind::Isometric || scenario.muscle().parallel.is_some() {
         return None;
     }
     let onset = onset(scenario.drive()).unwrap_or(f64::INFINITY);
-    let before: Vec<(f64, f64)> = data.points.iter().copied().filter(|p| p.0 < onset).collect();
+    let before: Vec<usize> = (0..data.points.len()).filter(|&i| data.points[i].0 < onset).collect();
     (!before.is_empty()).then_some(before)
 }
 

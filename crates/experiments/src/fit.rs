@@ -24,6 +24,7 @@
 //! densely sampled curves are not, so read the standard errors as lower bounds.
 
 use crate::align::{compare, rms_max};
+use crate::bootstrap::{self, BlockPlan, Bootstrap, SplitMix64, Uncertainty};
 use crate::data::{Dataset, Kind};
 use crate::gradient::{
     case_jacobian, case_residuals_and_jacobian, fd_points, sensitivity_support, Gradient, FD_TEXT, SENSITIVITY_TEXT,
@@ -137,6 +138,34 @@ pub struct FitResult {
     pub converged: bool,
     /// How the Jacobian was computed (contains `sensitivity` or `finite differences`).
     pub gradient: String,
+    /// The projected gradient at the end, scaled as the solver's stop test
+    /// ([`sedof_lm::Fit::gradient_norm`]).
+    pub gradient_norm: f64,
+    /// The Gauss-Newton step that remains at the end, in standard errors
+    /// ([`sedof_lm::Fit::newton_step`]; `None` without a covariance).
+    pub newton_step: Option<f64>,
+    /// Whether the end is a stationary point ([`sedof_lm::Fit::stationary`]).
+    pub stationary: bool,
+    /// Points over all records (`m`).
+    pub n_points: usize,
+    /// Fitted parameters (`k`).
+    pub n_params: usize,
+    /// Weighted residual sum of squares at the optimum, `Σ (r/σ)²` (what the fit minimises).
+    pub rss: f64,
+    /// Akaike's criterion for least squares, `m ln(rss/m) + 2k`.
+    pub aic: f64,
+    /// Schwarz's Bayesian criterion, `m ln(rss/m) + k ln m`.
+    pub bic: f64,
+    /// True when a parameter ended on a bound: the standard errors, `aic` and `bic`
+    /// assume an interior optimum and do not hold then.
+    pub on_bound: bool,
+    /// What a reader should know before using the result (a stop that is not stationary,
+    /// a parameter on a bound), each saying what to try.
+    pub warnings: Vec<String>,
+    /// How the uncertainty was stated.
+    pub uncertainty: Uncertainty,
+    /// The moving-block bootstrap, when asked for.
+    pub bootstrap: Option<Bootstrap>,
 }
 
 /// Why a fit could not run.
@@ -180,6 +209,9 @@ pub struct FitOptions<'a> {
     pub weights: Weights,
     /// How the Jacobian is computed.
     pub gradient: Gradient,
+    /// How the uncertainty is stated (the Wald covariance always; the block bootstrap too
+    /// when asked).
+    pub uncertainty: Uncertainty,
 }
 
 impl Default for FitOptions<'_> {
@@ -194,6 +226,7 @@ impl Default for FitOptions<'_> {
             cancel: None,
             weights: Weights::Noise,
             gradient: Gradient::Auto,
+            uncertainty: Uncertainty::Wald,
         }
     }
 }
@@ -251,6 +284,8 @@ struct Model<'a> {
     /// With sensitivities: the Jacobian computed together with the last residuals, and
     /// where (the solver asks for it at the point it just accepted).
     cached: Mutex<Option<(Vec<f64>, Vec<f64>)>>,
+    /// Added to the weighted residuals (a bootstrap replicate's `r* − r̂`).
+    offset: Option<Vec<f64>>,
 }
 
 impl Model<'_> {
@@ -376,7 +411,24 @@ impl lm::Residuals for Model<'_> {
 
     /// With sensitivities, each evaluation brings its Jacobian along: at an accepted trial
     /// point, which is where the solver asks for the next Jacobian, it costs no further run.
+    /// A bootstrap replicate's offset is added to them.
     fn residuals(&self, p: &[f64], r: &mut [f64]) {
+        self.plain_residuals(p, r);
+        if let Some(o) = &self.offset {
+            for (ri, oi) in r.iter_mut().zip(o) {
+                *ri += oi;
+            }
+        }
+    }
+
+    fn jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
+        self.plain_jacobian(p, j)
+    }
+}
+
+impl Model<'_> {
+    /// The weighted residuals at `p` (infinite where a record cannot be run).
+    fn plain_residuals(&self, p: &[f64], r: &mut [f64]) {
         if self.sensitivity {
             let got = self.residuals_with_jacobian(p);
             let mut cached = self.cached.lock().expect("no panics while holding");
@@ -404,7 +456,7 @@ impl lm::Residuals for Model<'_> {
     /// large enough that the integrators' tolerance-level noise, divided by the step,
     /// leaves every documented fit within 1e-3 of its sensitivity fit (docs/experiments.md,
     /// "Fits with both gradients", has the measurements behind the choice).
-    fn jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
+    fn plain_jacobian(&self, p: &[f64], j: &mut [f64]) -> bool {
         if self.sensitivity {
             if let Some((at, jac)) = self.cached.lock().expect("no panics while holding").as_ref() {
                 if at.as_slice() == p {
@@ -544,6 +596,7 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         control,
         sensitivity,
         cached: Mutex::new(None),
+        offset: None,
     };
     let start = probe.per_case(std::slice::from_ref(&x0)).pop().expect("one");
     if probe.cancelled() {
@@ -562,6 +615,17 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
     let end = model.per_case(std::slice::from_ref(&res.params)).pop().expect("one");
     let after = errors_of(cases, &noise, &scales, &end).map_err(FitError::Start)?;
     let n = params.len();
+    let bootstrap = match opts.uncertainty {
+        Uncertainty::Wald => None,
+        Uncertainty::BlockBootstrap { replicates, seed } => {
+            let sizes: Vec<usize> = after.cases.iter().map(|c| c.points).collect();
+            let b = block_bootstrap(&model, &lm_opts, &res, &sizes, replicates, seed, opts.threads);
+            if model.cancelled() {
+                return Err(FitError::Interrupted);
+            }
+            Some(b?)
+        }
+    };
     let covariance = res.covariance.as_ref().map(|c| c.chunks(n).map(<[f64]>::to_vec).collect());
     let fitted = params
         .iter()
@@ -573,7 +637,25 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
             at_bound: res.at_bound[j],
         })
         .collect();
+    let rss = 2.0 * res.cost;
+    let m = points as f64;
+    let k = n as f64;
+    let log_fit = m * (rss / m).max(f64::MIN_POSITIVE).ln();
+    let stationary = res.stationary();
+    let warnings = warnings(&res, params, sensitivity, stationary);
     Ok(FitResult {
+        gradient_norm: res.gradient_norm,
+        newton_step: res.newton_step,
+        stationary,
+        n_points: points,
+        n_params: n,
+        rss,
+        aic: log_fit + 2.0 * k,
+        bic: log_fit + k * m.ln(),
+        on_bound: res.at_bound.iter().any(|&b| b),
+        warnings,
+        uncertainty: opts.uncertainty,
+        bootstrap,
         kind,
         weights: opts.weights,
         params: fitted,
@@ -588,6 +670,137 @@ pub fn fit(cases: &[Case], params: &[Param], opts: &FitOptions) -> Result<FitRes
         stop: res.termination.to_string(),
         converged: res.termination.converged(),
         gradient,
+    })
+}
+
+/// The warnings of a finished fit: a stop that is not stationary, parameters on a bound.
+fn warnings(res: &lm::Fit, params: &[Param], sensitivity: bool, stationary: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    if !stationary {
+        let step = res.newton_step.map_or_else(
+            || "no covariance".to_string(),
+            |s| format!("a Gauss-Newton step of {s:.3} standard errors remains"),
+        );
+        let try_this = if sensitivity {
+            "try a smaller --ftol, more --max-iterations or other start values"
+        } else {
+            "try --gradient sensitivity (exact Jacobians), a smaller --ftol or other start values"
+        };
+        out.push(format!(
+            "the fit stopped ({}) at a point that is not stationary (gradient_norm {:.3e}, {step}): the values and their standard errors are not those of an optimum; {try_this}",
+            res.termination, res.gradient_norm
+        ));
+    }
+    for (p, (&on, &x)) in params.iter().zip(res.at_bound.iter().zip(&res.params)) {
+        if on {
+            out.push(format!(
+                "{} ended on its bound {x}: its standard error is not given and aic/bic do not hold; widen --bounds {}=LO:HI if the bound is not physical",
+                p.path, p.path
+            ));
+        }
+    }
+    out
+}
+
+/// The moving-block bootstrap of a finished fit ([`crate::bootstrap`]): `replicates`
+/// refits from the optimum with resampled residual blocks, on `threads` workers (each
+/// refit runs its simulations on one thread, so results do not depend on the count).
+fn block_bootstrap(
+    model: &Model,
+    lm_opts: &lm::Options,
+    res: &lm::Fit,
+    sizes: &[usize],
+    replicates: usize,
+    seed: u64,
+    threads: usize,
+) -> Result<Bootstrap, FitError> {
+    if replicates < bootstrap::MIN_REPLICATES {
+        return Err(FitError::Invalid(format!(
+            "bootstrap replicates = {replicates}: must be >= {}",
+            bootstrap::MIN_REPLICATES
+        )));
+    }
+    let mut plans = Vec::with_capacity(sizes.len());
+    let mut at = 0;
+    for (case, &size) in model.cases.iter().zip(sizes) {
+        let r = &res.residuals[at..at + size];
+        let rho = bootstrap::lag1_autocorrelation(r);
+        plans.push(BlockPlan {
+            file: case.data.file_name(),
+            points: size,
+            lag1_autocorrelation: rho,
+            block_length: bootstrap::block_length(size, rho),
+        });
+        at += size;
+    }
+    // An isometric record's baseline is the mean of its pre-stimulus points: a resampled
+    // record has its own, which shifts all its residuals by minus the mean of the
+    // resampled pre-stimulus residuals (the fitted ones average zero there).
+    let baselines: Vec<Option<Vec<usize>>> = model
+        .cases
+        .iter()
+        .map(|c| {
+            let v = with_params(&c.scenario, model.params, &res.params).ok()?;
+            let sc = sedof_core::scenario::Scenario::from_value(&v).ok()?;
+            crate::align::baseline_indices(&sc, &c.data)
+        })
+        .collect();
+    let replicate = |b: usize| -> Option<lm::Fit> {
+        let mut rng = SplitMix64::new(seed, b as u64);
+        let mut offset = Vec::with_capacity(model.points);
+        let mut at = 0;
+        for (plan, base) in plans.iter().zip(&baselines) {
+            let r = &res.residuals[at..at + plan.points];
+            let star = bootstrap::resample(r, plan.block_length, &mut rng);
+            let shift = base.as_ref().map_or(0.0, |idx| idx.iter().map(|&i| star[i]).sum::<f64>() / idx.len() as f64);
+            offset.extend(star.iter().zip(r).map(|(s, r)| s - shift - r));
+            at += plan.points;
+        }
+        let refit = Model {
+            cases: model.cases,
+            scales: model.scales.clone(),
+            params: model.params,
+            threads: 1,
+            points: model.points,
+            progress: model.progress,
+            control: model.control.clone(),
+            sensitivity: model.sensitivity,
+            cached: Mutex::new(None),
+            offset: Some(offset),
+        };
+        lm::minimize(&refit, &res.params, lm_opts).ok()
+    };
+    let slots: Vec<Mutex<Option<Option<lm::Fit>>>> = (0..replicates).map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, replicates) {
+            s.spawn(|| loop {
+                let b = next.fetch_add(1, Ordering::Relaxed);
+                if b >= replicates || model.cancelled() {
+                    break;
+                }
+                let r = replicate(b);
+                *slots[b].lock().expect("no panics while holding") = Some(r);
+            });
+        }
+    });
+    let fits: Vec<Option<lm::Fit>> =
+        slots.into_iter().map(|m| m.into_inner().expect("not poisoned").flatten()).collect();
+    let failed = fits.iter().filter(|f| f.is_none()).count();
+    let ok: Vec<&lm::Fit> = fits.iter().flatten().collect();
+    if ok.len() < 2 {
+        return Err(FitError::Start(format!(
+            "block bootstrap: {failed} of {replicates} refits failed; no estimate of the spread"
+        )));
+    }
+    let values: Vec<Vec<f64>> = ok.iter().map(|f| f.params.clone()).collect();
+    Ok(Bootstrap {
+        replicates,
+        seed,
+        failed,
+        not_converged: ok.iter().filter(|f| !f.termination.converged()).count(),
+        blocks: plans,
+        params: bootstrap::summarise(&values, res.params.len()),
     })
 }
 

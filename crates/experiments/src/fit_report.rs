@@ -10,7 +10,19 @@
 //! `weights` says how the records were weighted, `weighted_rms_*` is the RMS of the
 //! weighted residuals (dimensionless with noise weights). For records of mixed kinds
 //! `kind` is `"mixed"` and `unit`, `rms_before` and `rms_after` are `null`.
+//!
+//! Whether the end is an optimum (issue 34): `gradient_norm` (the projected gradient,
+//! scaled as the stop test), `newton_step` (the Gauss-Newton step that remains, in
+//! standard errors), `stationary`, and `warnings` (a non-stationary stop, a parameter on
+//! a bound, each with what to try). For comparing models: `n_points`, `n_params`, `rss`
+//! (the weighted `Σ r²`), `aic = m ln(rss/m) + 2k`, `bic = m ln(rss/m) + k ln m`, and
+//! `on_bound` (true when a parameter ended on a bound, where the criteria do not hold).
+//! `uncertainty` names the method; with `block-bootstrap`, a `bootstrap` section holds
+//! the replicates, seed, failures, each record's lag-1 autocorrelation and block length,
+//! and per parameter the bootstrap standard error, 95 % percentile interval and mean
+//! beside the Wald standard error.
 
+use crate::bootstrap::Bootstrap;
 use crate::correlation::{correlation, strong_pairs};
 use crate::fit::{CaseError, FitResult};
 use serde_json::{json, Value};
@@ -54,12 +66,46 @@ pub fn to_json(r: &FitResult) -> Value {
         "iterations": r.iterations,
         "stop": r.stop,
         "converged": r.converged,
+        "gradient_norm": r.gradient_norm,
+        "newton_step": r.newton_step,
+        "stationary": r.stationary,
+        "warnings": r.warnings,
+        "n_points": r.n_points,
+        "n_params": r.n_params,
+        "rss": r.rss,
+        "aic": r.aic,
+        "bic": r.bic,
+        "on_bound": r.on_bound,
+        "uncertainty": r.uncertainty.name(),
+        "bootstrap": r.bootstrap.as_ref().map(|b| bootstrap_json(r, b)),
+    })
+}
+
+/// The `bootstrap` section: the resampling and, per parameter, the bootstrap estimates
+/// beside the Wald standard error.
+fn bootstrap_json(r: &FitResult, b: &Bootstrap) -> Value {
+    json!({
+        "method": "moving-block bootstrap of the weighted residuals",
+        "replicates": b.replicates,
+        "seed": b.seed,
+        "failed": b.failed,
+        "not_converged": b.not_converged,
+        "blocks": b.blocks.iter().map(|p| json!({
+            "file": p.file, "points": p.points,
+            "lag1_autocorrelation": p.lag1_autocorrelation, "block_length": p.block_length,
+        })).collect::<Vec<_>>(),
+        "params": r.params.iter().zip(&b.params).map(|(p, e)| json!({
+            "path": p.param.path, "std_error": e.std_error, "lower_95": e.lower, "upper_95": e.upper,
+            "mean": e.mean, "wald_std_error": p.std_error,
+            "ratio_to_wald": p.std_error.filter(|s| *s > 0.0).map(|s| e.std_error / s),
+        })).collect::<Vec<_>>(),
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bootstrap::{BlockPlan, BootstrapParam, Uncertainty};
     use crate::data::Kind;
     use crate::fit::{Fitted, Param};
 
@@ -94,8 +140,42 @@ mod tests {
             stop: "small step".into(),
             converged: true,
             gradient: crate::gradient::SENSITIVITY_TEXT.into(),
+            gradient_norm: 2e-9,
+            newton_step: Some(1e-4),
+            stationary: true,
+            n_points: 10,
+            n_params: 2,
+            rss: 8.0,
+            aic: 10.0 * 0.8f64.ln() + 4.0,
+            bic: 10.0 * 0.8f64.ln() + 2.0 * 10f64.ln(),
+            on_bound: false,
+            warnings: vec![],
+            uncertainty: Uncertainty::BlockBootstrap { replicates: 50, seed: 3 },
+            bootstrap: Some(Bootstrap {
+                replicates: 50,
+                seed: 3,
+                failed: 1,
+                not_converged: 0,
+                blocks: vec![BlockPlan {
+                    file: "a.dat".into(),
+                    points: 10,
+                    lag1_autocorrelation: 0.5,
+                    block_length: 2,
+                }],
+                params: vec![
+                    BootstrapParam { std_error: 0.3, lower: 0.1, upper: 0.9, mean: 0.16 },
+                    BootstrapParam { std_error: 0.2, lower: 0.2, upper: 0.4, mean: 0.3 },
+                ],
+            }),
         };
         let j = to_json(&r);
+        assert_eq!((j["n_points"].as_u64(), j["n_params"].as_u64(), j["rss"].as_f64()), (Some(10), Some(2), Some(8.0)));
+        assert_eq!(j["stationary"], true);
+        assert_eq!(j["uncertainty"], "block-bootstrap");
+        assert_eq!(j["bootstrap"]["blocks"][0]["block_length"], 2);
+        assert_eq!(j["bootstrap"]["params"][0]["wald_std_error"], 0.1);
+        assert!((j["bootstrap"]["params"][0]["ratio_to_wald"].as_f64().unwrap() - 3.0).abs() < 1e-12);
+        assert_eq!(j["bootstrap"]["failed"], 1);
         assert_eq!(j["kind"], "concentric");
         assert!(j["gradient"].as_str().unwrap().contains("sensitivity"));
         assert_eq!(j["unit"], "m/s");

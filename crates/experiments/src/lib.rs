@@ -20,6 +20,8 @@
 //!   of a fit by it, so records of mixed kinds can be fitted jointly.
 //! * [`correlation`] turns the fit's covariance into correlations and flags the pairs the
 //!   records cannot tell apart; [`fit_report`] writes the fit's JSON.
+//! * [`bootstrap`] states the uncertainty by the moving-block bootstrap of the residuals,
+//!   which keeps their autocorrelation (`--uncertainty block-bootstrap`).
 //! * [`profile`] computes profile likelihoods (the others refitted with one parameter
 //!   held), their 95 % intervals and flat-profile flags; [`profile_report`] writes them.
 //!
@@ -44,6 +46,7 @@
 
 pub mod align;
 pub mod align_tangent;
+pub mod bootstrap;
 pub mod correlation;
 pub mod data;
 pub mod fit;

@@ -6,8 +6,14 @@
 //! variance at the optimum. The profile of parameter `k` at value `x` is
 //! `Δ(x) = (S(x) − Ŝ) / s²`, where `S(x)` is the smallest weighted `Σ r²` with `k` fixed at
 //! `x` (a fit of the other parameters from their optimum) and `Ŝ` the optimum's. The
-//! profile-likelihood 95 % interval is where `Δ ≤ 3.84` (χ² with one degree of freedom);
-//! its ends are interpolated linearly between grid points. Where the profile does not
+//! profile-likelihood 95 % interval is where `Δ ≤ 3.84` (χ² with one degree of freedom).
+//! Each end is bracketed by the grid (the last point below the threshold and the first at
+//! or above it, walking out from the optimum) and then found by a root search on the
+//! profile itself: the Illinois variant of regula falsi on `Δ(x) − 3.84`, each step a
+//! refit, until the bracket is narrower than 1e-3 of the interval's width (estimated by
+//! linear interpolation on the grid; for a one-sided interval, twice the distance from
+//! the optimum), at most [`MAX_ROOT_STEPS`] refits per end. The refits join the profile's
+//! points. Where the profile does not
 //! reach 3.84 within the scanned range on a side, that end is open and the profile is
 //! flagged **flat**: the records do not pin the parameter down on that side.
 //!
@@ -21,6 +27,12 @@ use sedof_core::integrate::Control;
 
 /// `χ²₁` at 95 %: the rise of `Δ` that bounds the interval.
 pub const THRESHOLD: f64 = 3.841_458_820_694_124;
+
+/// The root search stops when its bracket is narrower than this share of the interval.
+pub const ROOT_TOLERANCE: f64 = 1e-3;
+
+/// Most refits of the root search per interval end.
+pub const MAX_ROOT_STEPS: usize = 25;
 
 /// One point of a profile.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,12 +95,36 @@ pub fn profiles(
         grid.sort_by(f64::total_cmp);
         grid.dedup();
         let mut prof = Vec::new();
-        for x in grid {
+        let at = |x: f64| -> Result<ProfilePoint, FitError> {
             let sse = if x == p.value { Some(s_hat) } else { held_fit(cases, &params, &best, k, x, opts, result)? };
-            let delta = sse.map(|s| (s - s_hat) / s2);
-            prof.push(ProfilePoint { value: x, weighted_sse: sse, delta });
+            Ok(ProfilePoint { value: x, weighted_sse: sse, delta: sse.map(|s| (s - s_hat) / s2) })
+        };
+        for x in grid {
+            prof.push(at(x)?);
         }
-        let (lower, upper) = interval(&prof, p.value);
+        let (lin_lower, lin_upper) = interval(&prof, p.value);
+        let width = match (lin_lower, lin_upper) {
+            (Some(a), Some(b)) => b - a,
+            (Some(a), None) => 2.0 * (p.value - a),
+            (None, Some(b)) => 2.0 * (b - p.value),
+            (None, None) => 0.0,
+        };
+        let tol = ROOT_TOLERANCE * width;
+        let mut extra = Vec::new();
+        let mut ends = [None, None];
+        for (side, end) in ends.iter_mut().enumerate() {
+            let Some((inside, outside)) = bracket(&prof, p.value, side == 1) else { continue };
+            let mut eval = |x: f64| -> Result<Option<f64>, FitError> {
+                let q = at(x)?;
+                let d = q.delta;
+                extra.push(q);
+                Ok(d)
+            };
+            *end = Some(root(&mut eval, inside, outside, tol)?);
+        }
+        prof.extend(extra);
+        prof.sort_by(|a, b| a.value.total_cmp(&b.value));
+        let [lower, upper] = ends;
         out.push(Profile {
             path: p.param.path.clone(),
             optimum: p.value,
@@ -147,6 +183,7 @@ fn held_fit(
         cancel: opts.cancel.clone(),
         weights: result.weights,
         gradient: opts.gradient,
+        uncertainty: crate::bootstrap::Uncertainty::Wald,
     };
     match fit(&fixed, &rest, &sub) {
         Ok(r) => Ok(Some(weighted_sse(&r))),
@@ -155,7 +192,70 @@ fn held_fit(
     }
 }
 
-/// The ends where `Δ` first reaches the threshold walking out from the optimum.
+/// The grid points that bracket an end: `((x, Δ) last below the threshold, (x, Δ) first
+/// at or above it)` walking out from the optimum (upwards when `up`); `None` when the
+/// profile stays below it (an open end) or fails first.
+fn bracket(points: &[ProfilePoint], optimum: f64, up: bool) -> Option<((f64, f64), (f64, f64))> {
+    let at = points.iter().position(|p| p.value == optimum).unwrap_or(0);
+    let walk: Box<dyn Iterator<Item = &ProfilePoint>> =
+        if up { Box::new(points[at + 1..].iter()) } else { Box::new(points[..at].iter().rev()) };
+    let mut inside = (optimum, 0.0);
+    for p in walk {
+        let d = p.delta?;
+        if d >= THRESHOLD {
+            return Some((inside, (p.value, d)));
+        }
+        inside = (p.value, d.max(0.0));
+    }
+    None
+}
+
+/// Where `Δ(x) = THRESHOLD` between `inside` (below it) and `outside` (at or above), by
+/// the Illinois variant of regula falsi (Dowell & Jarratt 1971): a false-position step,
+/// and the retained end's excess halved whenever the same end is kept twice, which keeps
+/// the convergence superlinear. Stops when the bracket is narrower than `tol`, after
+/// [`MAX_ROOT_STEPS`] evaluations, or where a refit fails (the last estimate is returned).
+fn root(
+    delta: &mut dyn FnMut(f64) -> Result<Option<f64>, FitError>,
+    inside: (f64, f64),
+    outside: (f64, f64),
+    tol: f64,
+) -> Result<f64, FitError> {
+    let (mut a, mut fa) = (inside.0, inside.1 - THRESHOLD);
+    let (mut b, mut fb) = (outside.0, outside.1 - THRESHOLD);
+    let mut kept = 0i8;
+    for _ in 0..MAX_ROOT_STEPS {
+        let x = b - fb * (b - a) / (fb - fa);
+        if (b - a).abs() <= tol || !x.is_finite() {
+            return Ok(x);
+        }
+        let Some(d) = delta(x)? else { return Ok(x) };
+        let fx = d - THRESHOLD;
+        if fx == 0.0 {
+            return Ok(x);
+        }
+        if fx < 0.0 {
+            (a, fa) = (x, fx);
+            if kept == 1 {
+                fb *= 0.5;
+            }
+            kept = 1;
+        } else {
+            (b, fb) = (x, fx);
+            if kept == -1 {
+                fa *= 0.5;
+            }
+            kept = -1;
+        }
+        if (b - a).abs() <= tol {
+            return Ok(b - fb * (b - a) / (fb - fa));
+        }
+    }
+    Ok(b - fb * (b - a) / (fb - fa))
+}
+
+/// The ends where `Δ` first reaches the threshold walking out from the optimum, by linear
+/// interpolation on the grid (the width estimate that sets the root search's tolerance).
 fn interval(points: &[ProfilePoint], optimum: f64) -> (Option<f64>, Option<f64>) {
     let at = points.iter().position(|p| p.value == optimum).unwrap_or(0);
     let cross = |seq: &mut dyn Iterator<Item = &ProfilePoint>| {
@@ -180,6 +280,33 @@ mod tests {
 
     fn pt(value: f64, delta: f64) -> ProfilePoint {
         ProfilePoint { value, weighted_sse: Some(delta), delta: Some(delta) }
+    }
+
+    /// Issue 34: the ends are found to 1e-3 of the width, not read off the grid. On the
+    /// 9-point grid of ±4 standard errors, linear interpolation of `Δ = x²` is 0.7 % off
+    /// the true 1.96; the root search is within the tolerance, in few evaluations.
+    #[test]
+    fn the_root_search_finds_the_ends_to_the_tolerance() {
+        let truth = THRESHOLD.sqrt();
+        let grid: Vec<ProfilePoint> = (-4..=4).map(|i| pt(i as f64, (i * i) as f64)).collect();
+        let (lo, hi) = interval(&grid, 0.0);
+        let width = hi.unwrap() - lo.unwrap();
+        assert!((hi.unwrap() - truth).abs() > 0.005 * truth, "the linear estimate {hi:?} is coarse");
+        for up in [false, true] {
+            let (inside, outside) = bracket(&grid, 0.0, up).unwrap();
+            let mut calls = 0;
+            let mut f = |x: f64| -> Result<Option<f64>, FitError> {
+                calls += 1;
+                Ok(Some(x * x))
+            };
+            let x = root(&mut f, inside, outside, ROOT_TOLERANCE * width).unwrap();
+            let want = if up { truth } else { -truth };
+            assert!((x - want).abs() < ROOT_TOLERANCE * width, "{x} vs {want}");
+            assert!(calls <= 8, "{calls} evaluations");
+        }
+        // An end the grid does not close is open: no bracket.
+        let flat: Vec<ProfilePoint> = [-3.0, 0.0, 1.0, 2.0].iter().map(|&x| pt(x, 0.1 * x * x)).collect();
+        assert!(bracket(&flat, 0.0, true).is_none() && bracket(&flat, 0.0, false).is_none());
     }
 
     #[test]

@@ -50,4 +50,4 @@ mod solve;
 
 pub use error::LmError;
 pub use options::Options;
-pub use solve::{minimize, Fit, Residuals, Termination};
+pub use solve::{minimize, Fit, Residuals, Termination, STATIONARY_GRADIENT, STATIONARY_STEP};

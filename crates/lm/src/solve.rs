@@ -82,6 +82,39 @@ pub struct Fit {
     pub iterations: usize,
     /// Why it stopped.
     pub termination: Termination,
+    /// The projected gradient at the end, scaled as the stop test scales it: the largest
+    /// `|g_i| · (|p_i| + 1)` over the parameters not held on a bound, divided by the cost
+    /// (`g = Jᵀr`; 0 at an exact zero cost). The [`Termination::Gradient`] test stops when
+    /// it falls below `gtol`.
+    pub gradient_norm: f64,
+    /// The length of the Gauss-Newton step that remains at the end, in standard errors:
+    /// `sqrt(gᵀ (JᵀJ)⁻¹ g / s²)` over the free parameters (`δ = -(JᵀJ)⁻¹ g`, measured with
+    /// the covariance's metric `δᵀ cov⁻¹ δ`). `None` without a covariance.
+    pub newton_step: Option<f64>,
+}
+
+/// A stop counts as stationary when the remaining Gauss-Newton step is at most this
+/// many standard errors long: moving there would change no estimate by more than a
+/// tenth of its uncertainty.
+pub const STATIONARY_STEP: f64 = 0.1;
+
+/// Without a covariance (a singular `JᵀJ`), a stop counts as stationary when
+/// [`Fit::gradient_norm`] is at most this.
+pub const STATIONARY_GRADIENT: f64 = 1e-3;
+
+impl Fit {
+    /// Whether the fit ended at a stationary point: the gradient test stopped it, or the
+    /// step that remains is negligible against the standard errors ([`STATIONARY_STEP`];
+    /// without a covariance, the gradient is small: [`STATIONARY_GRADIENT`]). A stop for a
+    /// small step or a small gain can happen away from the optimum (a noisy Jacobian, a
+    /// narrow valley); this says whether it did.
+    pub fn stationary(&self) -> bool {
+        self.termination == Termination::Gradient
+            || match self.newton_step {
+                Some(s) => s <= STATIONARY_STEP,
+                None => self.gradient_norm <= STATIONARY_GRADIENT,
+            }
+    }
 }
 
 /// Minimises `½ Σ r(p)²` from `p0` within the bounds of `opts`.
@@ -180,20 +213,32 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
     let idx: Vec<usize> = (0..n).filter(|&i| !at_bound[i]).collect();
     let k = idx.len();
     let ssr = 2.0 * cost;
-    let covariance = if m > k && k > 0 {
-        invert_spd(&jtj, n, &idx).map(|inv| {
-            let s2 = ssr / (m - k) as f64;
-            let mut cov = vec![0.0; n * n];
-            for (a, &i) in idx.iter().enumerate() {
-                for (b, &j) in idx.iter().enumerate() {
-                    cov[i * n + j] = s2 * inv[a * k + b];
-                }
+    let inverse = if m > k && k > 0 { invert_spd(&jtj, n, &idx) } else { None };
+    let s2 = ssr / (m.saturating_sub(k)).max(1) as f64;
+    let covariance = inverse.as_ref().map(|inv| {
+        let mut cov = vec![0.0; n * n];
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                cov[i * n + j] = s2 * inv[a * k + b];
             }
-            cov
-        })
-    } else {
-        None
-    };
+        }
+        cov
+    });
+    let gmax = idx.iter().map(|&i| (g[i] * (p[i].abs() + 1.0)).abs()).fold(0.0, f64::max);
+    let gradient_norm = if cost > 0.0 { gmax / cost } else { 0.0 };
+    let newton_step = inverse.as_ref().map(|inv| {
+        let mut q = 0.0;
+        for (a, &i) in idx.iter().enumerate() {
+            for (b, &j) in idx.iter().enumerate() {
+                q += g[i] * inv[a * k + b] * g[j];
+            }
+        }
+        if s2 > 0.0 {
+            (q.max(0.0) / s2).sqrt()
+        } else {
+            0.0
+        }
+    });
     let std_errors = (0..n)
         .map(|i| match &covariance {
             Some(c) if !at_bound[i] => Some(c[i * n + i].max(0.0).sqrt()),
@@ -210,6 +255,8 @@ pub fn minimize(problem: &dyn Residuals, p0: &[f64], opts: &Options) -> Result<F
         at_bound,
         iterations,
         termination,
+        gradient_norm,
+        newton_step,
     })
 }
 
@@ -436,6 +483,27 @@ mod tests {
             }
         }
         assert_eq!(minimize(&Bad, &[3.0], &Options::default()).unwrap_err(), LmError::NonFiniteStart(vec![3.0]));
+    }
+
+    /// Issue 34: the report says whether the end is stationary. Stopped after two
+    /// iterations, Rosenbrock is far from its minimum: the remaining step is long and the
+    /// gradient large; the converged fit's are at round-off, and a line fitted to noisy
+    /// data ends with a remaining step far below a standard error.
+    #[test]
+    fn the_end_gradient_and_the_remaining_step_tell_a_stationary_stop() {
+        let opts = Options::default().with_max_iterations(2).unwrap();
+        let early = minimize(&Rosenbrock, &[-1.2, 1.0], &opts).unwrap();
+        assert!(early.gradient_norm > 1.0, "{}", early.gradient_norm);
+        assert!(!early.stationary());
+        let line = minimize(&Line(line_data()), &[0.0, 0.0], &Options::default()).unwrap();
+        let step = line.newton_step.expect("a covariance");
+        assert!(step < 1e-6, "{step}");
+        assert!(line.gradient_norm < 1e-8 && line.stationary(), "{}", line.gradient_norm);
+        // The same line stopped by a loose step tolerance after one iteration from far away.
+        let loose = Options::default().with_max_iterations(1).unwrap();
+        let far = minimize(&Line(line_data()), &[50.0, -20.0], &loose).unwrap();
+        assert!(far.newton_step.unwrap() > STATIONARY_STEP, "{:?}", far.newton_step);
+        assert!(!far.stationary());
     }
 
     #[test]

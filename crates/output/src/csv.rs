@@ -7,6 +7,7 @@
 
 use crate::atomic::AtomicFile;
 use crate::number::write_shortest;
+use crate::sensitivity::SensitivityColumns;
 use sedof_core::integrate::{Flow, Report, Sink};
 use sedof_core::problem::quantity::{csv_columns, Read};
 use sedof_core::problem::Sample;
@@ -63,6 +64,8 @@ pub struct CsvSink {
     columns: Vec<(Read, Cell)>,
     line: Vec<u8>,
     rows: u64,
+    /// The `--sensitivity` columns after the plain ones ([`crate::sensitivity`]).
+    sensitivity: Option<SensitivityColumns>,
 }
 
 impl CsvSink {
@@ -72,13 +75,23 @@ impl CsvSink {
     }
 
     /// Writes into `file` (a path, standard output, a device) and writes the header.
-    pub fn from_file(mut file: AtomicFile) -> io::Result<Self> {
-        writeln!(file, "{}", header())?;
+    pub fn from_file(file: AtomicFile) -> io::Result<Self> {
+        Self::with_sensitivity(file, None)
+    }
+
+    /// [`CsvSink::from_file`] with the sensitivity columns of `sedof run --sensitivity`
+    /// after the plain ones (header cells `d(q)/d(path) [unit]`).
+    pub fn with_sensitivity(mut file: AtomicFile, sensitivity: Option<SensitivityColumns>) -> io::Result<Self> {
+        match &sensitivity {
+            Some(sc) => writeln!(file, "{},{}", header(), sc.headers().join(","))?,
+            None => writeln!(file, "{}", header())?,
+        }
         Ok(Self {
             file: Some(file),
             columns: csv_columns().map(|q| (q.read, Cell::EMPTY)).collect(),
             line: Vec::with_capacity(512),
             rows: 0,
+            sensitivity,
         })
     }
 
@@ -98,6 +111,9 @@ impl Sink for CsvSink {
             if let Some(x) = read.value(s) {
                 cell.write(&mut self.line, x);
             }
+        }
+        if let Some(sc) = &self.sensitivity {
+            sc.write_row(self.rows as usize, s.state.t, &mut self.line)?;
         }
         self.line.push(b'\n');
         self.rows += 1;
