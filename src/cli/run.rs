@@ -271,6 +271,8 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         record_timing: args.record_timing,
         ..McapOptions::default()
     };
+    // Before any output file is opened: a refused path leaves nothing behind.
+    let sensitivity = sensitivity_columns(args, &scenario, &cancel)?;
     let mut mcap = match &mcap_target {
         Some(t) => {
             let at = |e: std::io::Error| CliError::runtime(anyhow!("-o {}: {e}", t.arg()));
@@ -280,7 +282,6 @@ pub fn run(args: &RunArgs, cancel: Arc<AtomicBool>) -> CliResult {
         }
         None => None,
     };
-    let sensitivity = sensitivity_columns(args, &scenario, &cancel)?;
     let mut csv = match &csv_target {
         Some(t) => Some(
             CsvSink::with_sensitivity(

@@ -24,6 +24,11 @@
 //! the covariance is ~0: it then measures the numerical floor of the fit, not an
 //! experimental error.
 //!
+//! Whether the end is an optimum: [`Fit::gradient_norm`] is the projected gradient scaled
+//! as the gradient stop test scales it, [`Fit::newton_step`] the Gauss-Newton step that
+//! remains in standard errors, and [`Fit::stationary`] their verdict (a stop on a small
+//! step or gain can happen away from the optimum, e.g. with a noisy Jacobian).
+//!
 //! Settings are an [`Options`] built with checking setters; every refusal is an
 //! [`LmError`] that carries the offending values.
 //!
