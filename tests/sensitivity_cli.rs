@@ -78,8 +78,12 @@ fn length_step_columns_match_central_differences() {
 #[test]
 fn release_columns_match_central_differences() {
     let dir = tempfile::tempdir().unwrap();
+    // The load rings on the SE after the release: at the default tolerances (rtol 1e-8)
+    // the difference quotient of the mass carries the solver's noise over h (3e-3 of
+    // d(f_m)/d(mass)), so both runs are made at tight tolerances here.
     let sc = serde_json::json!({
         "name": "release", "duration": 0.08, "output": {"rate": 1000}, "muscle": muscle(), "activation": 1.0,
+        "solver": {"rtol": 1e-11, "atol": 1e-14},
         "protocol": {"type": "inertial", "length": 0.06, "release": 0.0205, "mass": 0.5}
     });
     check(dir.path(), "release", &sc, "protocol.release", 0.0205, 1e-6, &["f_m", "v_m", "l_m"]);
