@@ -9,6 +9,9 @@
 //! up its problem, run it and build its summary; each result lands in its scenario's
 //! slot, so the results come back in input order and each is the run one
 //! `integrate::run` of that problem gives on its own.
+//!
+//! With a progress reporter, the waiting thread passes it the count of finished runs at
+//! each wake (every [`POLL`] at most), so a bar costs nothing on the runners.
 
 use crate::pool;
 use crate::recorder::Recorder;
@@ -55,7 +58,13 @@ impl Drop for EndGuard {
 /// [`POLL`] for signals), instead of waking, taking the GIL and giving it back once per
 /// run, which cost a context switch per run and took CPU from the runners on a machine
 /// with as many cores as runners.
-pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, threads: usize) -> PyResult<Vec<Outcome>> {
+pub fn execute(
+    py: Python<'_>,
+    scenarios: Vec<Arc<Scenario>>,
+    keep: bool,
+    threads: usize,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Outcome>> {
     let scenarios = Arc::new(scenarios);
     let n = scenarios.len();
     if n == 0 {
@@ -64,12 +73,19 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
     let runners = threads.clamp(1, n);
     let cancel = Arc::new(AtomicBool::new(false));
     let next = Arc::new(AtomicUsize::new(0));
+    let finished = Arc::new(AtomicUsize::new(0));
     let slots: Arc<Mutex<Vec<Option<Outcome>>>> = Arc::new(Mutex::new((0..n).map(|_| None).collect()));
     let (tx, rx) = mpsc::channel::<()>();
     let jobs = (0..runners)
         .map(|_| {
-            let (scenarios, cancel, next, slots, guard) =
-                (scenarios.clone(), cancel.clone(), next.clone(), slots.clone(), EndGuard(tx.clone()));
+            let (scenarios, cancel, next, slots, finished, guard) = (
+                scenarios.clone(),
+                cancel.clone(),
+                next.clone(),
+                slots.clone(),
+                finished.clone(),
+                EndGuard(tx.clone()),
+            );
             Box::new(move || {
                 let control = Control { cancel: Some(cancel) };
                 loop {
@@ -85,6 +101,7 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
                         Done { recorder, report, summary }
                     });
                     slots.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(outcome);
+                    finished.fetch_add(1, Ordering::Relaxed);
                 }
                 drop(guard);
             }) as Box<dyn FnOnce() + Send>
@@ -94,6 +111,13 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
     pool::submit(jobs).map_err(|e| PyRuntimeError::new_err(format!("cannot start run threads: {e}")))?;
     let mut ended = 0;
     let mut rx = rx;
+    let report = |done: usize| -> PyResult<()> {
+        match progress {
+            Some(p) => p.call1((done, n)).map(drop),
+            None => Ok(()),
+        }
+    };
+    report(0).inspect_err(|_| cancel.store(true, Ordering::SeqCst))?;
     while ended < runners {
         let (back, msg) = py.detach(move || {
             let msg = rx.recv_timeout(POLL);
@@ -110,6 +134,8 @@ pub fn execute(py: Python<'_>, scenarios: Vec<Arc<Scenario>>, keep: bool, thread
                 }
             }
         }
+        // A reporter that raises stops the batch as Ctrl-C does.
+        report(finished.load(Ordering::Relaxed)).inspect_err(|_| cancel.store(true, Ordering::SeqCst))?;
     }
     let slots = std::mem::take(&mut *slots.lock().unwrap_or_else(|e| e.into_inner()));
     slots

@@ -51,11 +51,13 @@ fn plain(obj: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
     )))
 }
 
-/// The JSON text of a Python object (NaN and infinities refused, as the format does).
+/// The JSON text of a Python object. NaN and infinities are written as Python's `json`
+/// writes them (`NaN`, `Infinity`), which is not JSON: the scenario reader then refuses
+/// them with the field's path and its rule, as it does in a file.
 pub fn dumps(obj: &Bound<'_, PyAny>, indent: Option<usize>) -> PyResult<String> {
     let py = obj.py();
     let kwargs = PyDict::new(py);
-    kwargs.set_item("allow_nan", false)?;
+    kwargs.set_item("allow_nan", true)?;
     kwargs.set_item("default", wrap_pyfunction!(plain, py)?)?;
     if let Some(i) = indent {
         kwargs.set_item("indent", i)?;

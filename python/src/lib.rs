@@ -5,11 +5,15 @@
 //! written by `sedof_output`'s sinks, summaries built by `sedof_core::summary`.
 
 mod api;
+mod args;
+mod arrays;
 mod bench;
+mod cli;
 mod errors;
 mod execute;
 mod fit;
 mod json;
+mod memory;
 mod pool;
 mod read;
 mod recorder;
@@ -26,8 +30,9 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<run::PyRun>()?;
     m.add_class::<sensitivities::PySensitivities>()?;
-    m.add("ScenarioError", py.get_type::<errors::ScenarioErrorPy>())?;
-    m.add("SolverError", py.get_type::<errors::SolverErrorPy>())?;
+    errors::add_defaults(py)?;
+    m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
+    m.add("SolverError", py.get_type::<errors::SolverError>())?;
     m.add_function(wrap_pyfunction!(api::run, m)?)?;
     m.add_function(wrap_pyfunction!(api::run_many, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
@@ -38,6 +43,9 @@ fn _sedof(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_core_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(run::_run_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::_scenario_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivities::_sensitivities_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(cli::_main, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -12,9 +12,35 @@ use serde_json::{json, Value};
 use std::borrow::Cow;
 use std::path::PathBuf;
 
-/// Reads a file written by `sedof run` (MCAP, either encoding, or CSV) into a `Run`.
+/// Reads a file ``sedof run`` wrote back into a ``Run``, every value as written.
+///
+/// Parameters
+/// ----------
+/// path : str or os.PathLike
+///     An MCAP file (protobuf or JSON encoding) or the CSV of ``sedof run --csv``.
+///
+/// Returns
+/// -------
+/// Run
+///     The file's columns and events; its ``summary`` holds ``source``, ``encoding``,
+///     ``samples`` and the MCAP metadata records. It holds columns, not the run: its
+///     ``write_mcap`` and ``write_csv`` raise ``ValueError``.
+///
+/// Raises
+/// ------
+/// FileNotFoundError
+///     No such file.
+/// ValueError
+///     The file is not one ``sedof run`` wrote, or is damaged.
+///
+/// Examples
+/// --------
+/// >>> sedof.run("quick-release").write_mcap("qr.mcap")
+/// >>> sedof.read_mcap("qr.mcap").summary["source"]
+/// 'mcap'
 #[pyfunction]
 pub fn read_mcap(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyRun>> {
+    crate::arrays::ensure_numpy(py)?;
     let table = py.detach(|| read_run(&path)).map_err(|e| match &e {
         ReadError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(e.to_string())

@@ -3,6 +3,10 @@
 //! NaN where a CSV cell is empty), handed to numpy without a copy, and the events.
 //! Nothing else is kept: `Run.write_mcap` and `Run.write_csv` run the scenario again into
 //! the CLI's file sinks (a run is deterministic), so a long run costs its columns only.
+//!
+//! The columns are allocated fallibly (`try_reserve`): a run whose columns do not fit in
+//! memory ends with an `io::ErrorKind::OutOfMemory` output error (`MemoryError` in
+//! Python) instead of aborting the interpreter.
 
 use sedof_core::integrate::{Flow, Sink};
 use sedof_core::problem::quantity::{Quantity, Read, QUANTITIES};
@@ -45,15 +49,25 @@ impl Recorder {
 impl Sink for Recorder {
     fn begin(&mut self, run: &RunHeader) -> io::Result<()> {
         if self.keep {
-            let n = run.expected_samples as usize;
-            self.columns.iter_mut().for_each(|c| c.reserve_exact(n));
+            let n = usize::try_from(run.expected_samples).unwrap_or(usize::MAX);
+            let columns = self.columns.len();
+            for c in &mut self.columns {
+                c.try_reserve_exact(n).map_err(|_| out_of_memory(n, columns))?;
+            }
         }
         Ok(())
     }
 
     fn sample(&mut self, s: &Sample) -> io::Result<Flow> {
         if self.keep {
+            let columns = self.columns.len();
             for (col, read) in self.columns.iter_mut().zip(&self.reads) {
+                // More samples than the header announced (it never happens with the
+                // core's grid, but a push must not abort either).
+                if col.len() == col.capacity() {
+                    let more = col.len().max(1);
+                    col.try_reserve(more).map_err(|_| out_of_memory(col.len() + more, columns))?;
+                }
                 col.push(read.value(s).unwrap_or(f64::NAN));
             }
         }
@@ -64,4 +78,16 @@ impl Sink for Recorder {
         self.events.push(e.clone());
         Ok(Flow::Continue)
     }
+}
+
+/// The error of a column allocation that failed.
+fn out_of_memory(samples: usize, columns: usize) -> io::Error {
+    let bytes = (samples as u64).saturating_mul(columns as u64).saturating_mul(8);
+    io::Error::new(
+        io::ErrorKind::OutOfMemory,
+        format!(
+            "cannot allocate the run's columns ({samples} samples of {columns} float64 columns, {}): out of memory",
+            crate::memory::human(bytes)
+        ),
+    )
 }

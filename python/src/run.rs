@@ -4,15 +4,17 @@
 //! carry); the summary is the dict `sedof run --json` prints; the events are the MCAP
 //! `/events` rows. `write_mcap` and `write_csv` run the scenario again into the
 //! same sinks `sedof run` uses (a run is deterministic), so the files are the CLI's byte
-//! for byte while a Run keeps nothing but its columns.
+//! for byte while a Run keeps nothing but its columns. The arrays are read-only
+//! (`arrays.rs`): one buffer serves every access.
 
+use crate::arrays;
 use crate::json;
 use crate::recorder::{self, Recorder};
 use crate::scenario::PyScenario;
 use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyKeyError, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{IntoPyDict, PyDict, PyList};
 use sedof_core::integrate::{self, Control, Report, RunError, Sink};
 use sedof_core::problem::Event;
 use sedof_core::problem::Problem;
@@ -76,7 +78,33 @@ impl From<&Event> for EventRow {
     }
 }
 
-/// A run's columns, summary and events.
+/// What one run produced: its columns as float64 numpy arrays, its summary, its events.
+///
+/// Made by ``sedof.run``, ``sedof.run_many`` and ``sedof.read_mcap``; not constructed
+/// directly. A Run pickles (as its columns, units, summary and events).
+///
+/// Attributes
+/// ----------
+/// t : numpy.ndarray
+///     Time in s, one value per output sample (the column ``"t"``).
+/// columns : list of str
+///     The column names, as the CSV of ``sedof run --csv`` names them, then ``a_m``,
+///     ``f_m0`` and ``load_velocity`` (empty for ``outputs="summary"``).
+/// units : list of (str, str)
+///     ``(column, SI unit)`` pairs (``"1"`` for dimensionless).
+/// summary : dict
+///     What ``sedof run --json`` prints: final state, solver statistics, energy
+///     balance, status, warnings, ``wall_time_s``.
+/// events : list of dict
+///     The handled events: ``kind``, ``t`` (s), ``jump``, ``work`` and ``loss`` (J).
+///
+/// Examples
+/// --------
+/// >>> run = sedof.run("quick-release")
+/// >>> run["f_m"].max() > 20
+/// True
+/// >>> len(run) == len(run.t)
+/// True
 #[pyclass(name = "Run", module = "sedof", frozen)]
 pub struct PyRun {
     names: Vec<Cow<'static, str>>,
@@ -96,7 +124,7 @@ impl PyRun {
         let kept = recorded.recorder.keeps_samples();
         let columns = std::mem::take(&mut recorded.recorder.columns);
         let len = columns.first().map_or(0, Vec::len);
-        let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c).unbind()).collect();
+        let arrays = columns.into_iter().map(|c| arrays::readonly(py, c)).collect();
         PyRun {
             names: recorder::columns().map(|q| Cow::Borrowed(q.name)).collect(),
             units: recorder::columns().map(|q| Cow::Borrowed(q.unit)).collect(),
@@ -124,7 +152,7 @@ impl PyRun {
         for (n, u, v) in columns {
             names.push(Cow::Owned(n));
             units.push(Cow::Owned(u));
-            arrays.push(PyArray1::from_vec(py, v).unbind());
+            arrays.push(arrays::readonly(py, v));
         }
         PyRun {
             names,
@@ -154,8 +182,8 @@ impl PyRun {
 
 #[pymethods]
 impl PyRun {
-    /// The column `name` (`"t"`, `"f_m"`, ...) as a float64 array (NaN where the CSV cell
-    /// is empty).
+    /// The column ``name`` (``"t"``, ``"f_m"``, ...) as a read-only float64 array (NaN
+    /// where the CSV cell is empty).
     fn __getitem__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
         if !self.kept_samples {
             return Err(PyKeyError::new_err(format!(
@@ -180,13 +208,13 @@ impl PyRun {
         }
     }
 
-    /// Time in s (the column `"t"`).
+    /// Time in s (the column ``"t"``), a read-only float64 array.
     #[getter]
     fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.__getitem__(py, "t")
     }
 
-    /// The column names, in the CSV's order (empty for `outputs="summary"`).
+    /// The column names, in the CSV's order (empty for ``outputs="summary"``).
     #[getter]
     fn columns(&self) -> Vec<String> {
         if self.kept_samples {
@@ -196,7 +224,7 @@ impl PyRun {
         }
     }
 
-    /// Each column's SI unit (`"1"` for dimensionless).
+    /// ``(column, SI unit)`` pairs in column order (``"1"`` for dimensionless).
     #[getter]
     fn units(&self) -> Vec<(String, String)> {
         if self.kept_samples {
@@ -206,7 +234,8 @@ impl PyRun {
         }
     }
 
-    /// The summary `sedof run --json` prints, as a dict.
+    /// The summary ``sedof run --json`` prints, as a dict (for a file read back: its
+    /// source, encoding and metadata).
     #[getter]
     fn summary(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         if let Some(s) = self.summary_py.get() {
@@ -216,7 +245,7 @@ impl PyRun {
         Ok(self.summary_py.get_or_init(|| s).clone_ref(py))
     }
 
-    /// The events: dicts with `kind`, `t`, `jump`, `work`, `loss`.
+    /// The events: dicts with ``kind``, ``t`` (s), ``jump``, ``work`` and ``loss`` (J).
     #[getter]
     fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let list = PyList::empty(py);
@@ -232,23 +261,76 @@ impl PyRun {
         Ok(list)
     }
 
-    /// The columns as a pandas DataFrame (pandas is imported here, and only here).
+    /// The columns as a pandas DataFrame indexed by time.
+    ///
+    /// Returns
+    /// -------
+    /// pandas.DataFrame
+    ///     One column per quantity but ``t``, which is the index (named ``"t"``, in
+    ///     s); ``df.attrs["units"]`` maps every column and ``"t"`` to its SI unit. Empty
+    ///     for a run that kept no samples. pandas is imported here, and only here.
+    ///
+    /// Raises
+    /// ------
+    /// ImportError
+    ///     pandas is not installed.
+    ///
+    /// Examples
+    /// --------
+    /// >>> df = sedof.run("quick-release").to_pandas()
+    /// >>> df.attrs["units"]["f_m"], df.index.name
+    /// ('N', 't')
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = py
             .import("pandas")
             .map_err(|e| PyImportError::new_err(format!("Run.to_pandas needs pandas (pip install pandas): {e}")))?;
         let d = PyDict::new(py);
+        let units = PyDict::new(py);
+        let mut index = None;
         if self.kept_samples {
-            for (n, a) in self.names.iter().zip(&self.arrays) {
-                d.set_item(n, a.bind(py))?;
+            for ((n, u), a) in self.names.iter().zip(&self.units).zip(&self.arrays) {
+                units.set_item(n.as_ref(), u.as_ref())?;
+                if n == "t" {
+                    index = Some(a.bind(py));
+                } else {
+                    d.set_item(n.as_ref(), a.bind(py))?;
+                }
             }
         }
-        pandas.getattr("DataFrame")?.call1((d,))
+        let kwargs = PyDict::new(py);
+        if let Some(t) = index {
+            let idx = pandas.getattr("Index")?.call((t,), Some(&[("name", "t")].into_py_dict(py)?))?;
+            kwargs.set_item("index", idx)?;
+        }
+        let df = pandas.getattr("DataFrame")?.call((d,), Some(&kwargs))?;
+        df.getattr("attrs")?.set_item("units", units)?;
+        Ok(df)
     }
 
-    /// Writes the run as `sedof run -o PATH` does (same bytes for the same scenario and
-    /// options). `encoding`: `"protobuf"` (default) or `"json"`; `compression`: `"zstd"`
-    /// (default), `"lz4"` or `"none"`.
+    /// Writes the run as ``sedof run -o PATH`` does: the same bytes for the same
+    /// scenario and options.
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///     The MCAP file to write (it appears complete or not at all).
+    /// encoding : {"protobuf", "json"}
+    ///     Message encoding (``--encoding``).
+    /// compression : {"zstd", "lz4", "none"}
+    ///     Chunk compression (``--compression``).
+    /// record_timing : bool
+    ///     Also record the solver's step timing (``--record-timing``).
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     The run kept no samples, or was read from a file or unpickled.
+    /// OSError
+    ///     The file cannot be written.
+    ///
+    /// Examples
+    /// --------
+    /// >>> sedof.run("quick-release").write_mcap("quick-release.mcap")
     #[pyo3(signature = (path, *, encoding = "protobuf", compression = "zstd", record_timing = false))]
     fn write_mcap(
         &self,
@@ -275,7 +357,23 @@ impl PyRun {
         .map_err(|e| PyOSError::new_err(format!("write_mcap {shown}: {e}")))
     }
 
-    /// Writes the samples as `sedof run --csv PATH` does (same bytes).
+    /// Writes the samples as ``sedof run --csv PATH`` does (the same bytes).
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///     The CSV file to write.
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     The run kept no samples, or was read from a file or unpickled.
+    /// OSError
+    ///     The file cannot be written.
+    ///
+    /// Examples
+    /// --------
+    /// >>> sedof.run("quick-release").write_csv("quick-release.csv")
     fn write_csv(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let r = self.recorded("write_csv")?;
         let shown = path.display().to_string();
@@ -319,7 +417,9 @@ pub fn _run_from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Py
     };
     let names: Vec<String> = item("names")?.extract()?;
     let units: Vec<String> = item("units")?.extract()?;
+    crate::arrays::ensure_numpy(py)?;
     let arrays: Vec<Py<PyArray1<f64>>> = item("arrays")?.extract()?;
+    arrays.iter().for_each(|a| crate::arrays::make_readonly(a.bind(py)));
     let text: String = item("summary")?.extract()?;
     let summary = sedof_core::scenario::read::parse_json(&text)
         .map_err(|e| PyValueError::new_err(format!("Run state: summary: {e}")))?;

@@ -1,12 +1,16 @@
-"""Shared helpers of the Python tests: the sedof binary these tests compare with, and
-the CLI's CSV read back as float64 columns (Python's float() is correctly rounded, and
-the CSV holds the shortest text of each double, so the values come back bit for bit)."""
+"""Shared helpers of the Python tests: the `sedof` command these tests compare with
+(the console command the package installs, beside this interpreter), the measured
+records (`$D`), and the CLI's CSV read back as float64 columns (Python's float() is
+correctly rounded, and the CSV holds the shortest text of each double, so the values
+come back bit for bit)."""
 
 import csv
 import json
 import os
 import pathlib
+import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -15,9 +19,24 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def sedof_bin() -> pathlib.Path:
-    """The release binary of this checkout (or $SEDOF_BIN)."""
-    path = pathlib.Path(os.environ.get("SEDOF_BIN", REPO / "target" / "release" / "sedof"))
-    assert path.is_file(), f"{path}: build it first (cargo build --release) or set SEDOF_BIN"
+    """The `sedof` command `pip install ./python` installed with this interpreter (in
+    its environment's `bin`, else the first on PATH)."""
+    beside = pathlib.Path(sys.executable).parent / "sedof"
+    found = beside if beside.is_file() else shutil.which("sedof")
+    assert found, "no sedof command: install the package with `pip install ./python`, which installs it"
+    return pathlib.Path(found)
+
+
+def records() -> pathlib.Path:
+    """The measured piglet records (the folder `$D` names, as in the README's tour), or
+    the test is skipped saying so."""
+    d = os.environ.get("D")
+    if not d:
+        pytest.skip("the measured records are not available: set D to their folder (the README's tour: "
+                    "export D=$(realpath ../shared/data/guenther2007))")
+    path = pathlib.Path(d)
+    if not (path / "quickrelease").is_dir():
+        pytest.skip(f"D = {d}: no quickrelease/ folder of piglet records there")
     return path
 
 

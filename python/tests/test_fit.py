@@ -1,32 +1,33 @@
 """sedof.fit(): the same document as `sedof fit --json` (one small, fast fit on a
 quick-release record), and bad input refused with the field, value and rule."""
 
-import os
-import pathlib
-
 import pytest
 
 import sedof
-from conftest import REPO, cli_json
+from conftest import REPO, cli_json, records
 
-DATA = pathlib.Path(os.environ.get("SEDOF_GUENTHER2007_DIR", REPO.parent / "shared" / "data" / "guenther2007"))
-RECORD = DATA / "quickrelease" / "34_quickrelease_piglet_guenther1000.dat"
 FOLDER = str(REPO / "scenarios" / "guenther2007")
 
-needs_data = pytest.mark.skipif(not RECORD.is_file(), reason=f"{RECORD}: the Guenther 2007 records are not here")
+
+@pytest.fixture
+def qr_record():
+    """A quick-release record of the measured data ($D), or the test is skipped."""
+    path = records() / "quickrelease" / "34_quickrelease_piglet_guenther1000.dat"
+    if not path.is_file():
+        pytest.skip(f"{path}: not among the records in $D")
+    return path
 
 
-@needs_data
-def test_fit_is_the_cli_document():
+def test_fit_is_the_cli_document(qr_record):
     mine = sedof.fit(
         FOLDER,
-        [RECORD],
+        [qr_record],
         ["muscle.f_ae_max", "muscle.d_pde_max"],
         bounds={"muscle.d_pde_max": (300.0, 3000.0)},
         max_iterations=4,
     )
     theirs = cli_json(
-        "fit", FOLDER, str(RECORD), "--param", "muscle.f_ae_max", "--param", "muscle.d_pde_max",
+        "fit", FOLDER, str(qr_record), "--param", "muscle.f_ae_max", "--param", "muscle.d_pde_max",
         "--bounds", "muscle.d_pde_max=300:3000", "--max-iterations", "4", "-q",
     )
     assert mine == theirs
@@ -36,12 +37,11 @@ def test_fit_is_the_cli_document():
     assert mine["weights"] == "noise" and mine["after"][0]["noise"] > 0
 
 
-@needs_data
-def test_fit_with_a_profile_is_the_cli_document():
+def test_fit_with_a_profile_is_the_cli_document(qr_record):
     kw = dict(sets=["muscle.d_pde_max=800"], weights="equal", max_iterations=3)
-    mine = sedof.fit(FOLDER, [RECORD], ["muscle.f_ae_max"], profile=True, profile_points=3, **kw)
+    mine = sedof.fit(FOLDER, [qr_record], ["muscle.f_ae_max"], profile=True, profile_points=3, **kw)
     theirs = cli_json(
-        "fit", FOLDER, str(RECORD), "--param", "muscle.f_ae_max", "--set", "muscle.d_pde_max=800",
+        "fit", FOLDER, str(qr_record), "--param", "muscle.f_ae_max", "--set", "muscle.d_pde_max=800",
         "--weights", "equal", "--max-iterations", "3", "--profile", "--profile-points", "3", "-q",
     )
     assert mine == theirs

@@ -87,12 +87,34 @@ def test_write_mcap_and_csv_are_the_cli_files_byte_for_byte(tmp_path, quick_rele
         run.write_csv(tmp_path / "a-file" / "x.csv")
 
 
-def test_to_pandas_holds_every_column():
+def test_to_pandas_is_indexed_by_time_with_the_units_in_attrs():
     run = sedof.run("quick-release")
     df = run.to_pandas()
-    assert list(df.columns) == run.columns
+    assert df.index.name == "t" and same_bits(df.index.to_numpy(), run.t)
+    assert list(df.columns) == [c for c in run.columns if c != "t"]
     assert len(df) == len(run)
     assert same_bits(df["f_m"].to_numpy(), run["f_m"])
+    assert df.attrs["units"] == dict(run.units) and df.attrs["units"]["f_m"] == "N"
+    assert df.attrs["units"]["t"] == "s" and df.attrs["units"]["v_m"] == "m/s"
+    empty = sedof.run("quick-release", outputs="summary").to_pandas()
+    assert empty.empty and empty.attrs["units"] == {}
+
+
+def test_columns_are_read_only_so_one_write_cannot_change_later_reads():
+    run = sedof.run("quick-release")
+    first = float(run["f_m"][0])
+    with pytest.raises(ValueError, match="read-only"):
+        run["f_m"][0] = 99.0
+    with pytest.raises(ValueError, match="read-only"):
+        run.t[:] = 0.0
+    assert run["f_m"][0] == first and not run["f_m"].flags.writeable
+    mine = run["f_m"].copy()
+    mine[0] = 99.0  # a copy is the caller's own
+    assert run["f_m"][0] == first
+    import pickle
+
+    back = pickle.loads(pickle.dumps(run))
+    assert not back["f_m"].flags.writeable
 
 
 def test_a_nan_cell_of_the_csv_is_nan_in_the_column(quick_release_files):

@@ -31,7 +31,8 @@ def test_arrays_have_labelled_axes_and_the_values_are_the_run():
     assert np.array_equal(s.derivative("muscle.serial.stiffness", "l_se"), s.derivatives[k, :, col])
     frames = s.to_pandas()
     assert list(frames) == ["value", *PATHS]
-    assert list(frames["value"].columns) == ["t", *s.columns]
+    assert list(frames["value"].columns) == s.columns
+    assert frames["value"].index.name == "t" and np.array_equal(frames["value"].index.to_numpy(), s.t)
     assert np.array_equal(frames["muscle.f_ae_max"]["f_m"].to_numpy(), s.derivative("muscle.f_ae_max", "f_m"))
 
 
