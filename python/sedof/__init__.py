@@ -18,6 +18,7 @@ with respect to those scenario paths (``Sensitivities``). The package also insta
 import functools as _functools
 
 from . import _documents
+from ._documents import Analytic, Fit, Hill, Validation
 from ._sedof import (
     Run,
     Scenario,
@@ -54,11 +55,15 @@ fit = _returning(_documents.Fit, _fit)
 validate = _returning(_documents.Validation, _validate)
 
 __all__ = [
+    "Analytic",
+    "Fit",
+    "Hill",
     "Run",
     "Scenario",
     "ScenarioError",
     "Sensitivities",
     "SolverError",
+    "Validation",
     "__version__",
     "analytic",
     "fit",

@@ -1,7 +1,9 @@
-"""Type stubs of the sedof package (the native module sedof._sedof); see docs/python.md."""
+"""Type stubs of the sedof package (the native module sedof._sedof); see docs/python.md.
+python/tests/test_api.py checks that they name what the module has, with the same
+parameters and defaults."""
 
 import os
-from typing import Any, Iterable, Literal, Mapping, Optional, Sequence, Union, overload
+from typing import Any, Callable, Iterable, Literal, Mapping, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -9,13 +11,16 @@ import numpy.typing as npt
 __version__: str
 
 PathLike = Union[str, "os.PathLike[str]"]
-ScenarioLike = Union["Scenario", PathLike]
+ScenarioLike = Union["Scenario", dict[str, Any], PathLike]
+Progress = Union[bool, Callable[[int, int], Any], None]
 
 class ScenarioError(ValueError):
     """The scenario could not be read, checked, edited or set up."""
 
     problems: list[tuple[str, str, str]]
     """(path, value, rule) of every problem, in the order `sedof run` lists them."""
+    index: Optional[int]
+    """In run_many and map_runs: the position of the scenario in the input."""
 
 class SolverError(RuntimeError):
     """A run stopped before its duration."""
@@ -26,9 +31,9 @@ class SolverError(RuntimeError):
     wall_time_budget, solver_failure."""
     time: Optional[float]
     """Simulation time in s at which the run stopped."""
-    partial: "Run"
-    """The run up to the failure (its samples and summary)."""
-    index: int
+    partial: Optional["Run"]
+    """The run up to the failure (its samples and summary); None for sensitivities."""
+    index: Optional[int]
     """In run_many only: the position of the failed scenario in the input."""
 
 class Scenario:
@@ -36,6 +41,9 @@ class Scenario:
 
     def __init__(self, data: dict[str, Any]) -> None:
         """Checks a dict in the scenario format; raises ScenarioError."""
+    def __eq__(self, other: object) -> bool:
+        """Equal resolved forms (to_dict())."""
+    def __hash__(self) -> int: ...
     @staticmethod
     def load(path: PathLike) -> "Scenario":
         """Reads a scenario file, or a shipped scenario by name (`"quick-release"`)."""
@@ -74,7 +82,7 @@ class Run:
     def events(self) -> list[dict[str, Any]]:
         """Events: kind, t, jump, work, loss."""
     def to_pandas(self) -> Any:
-        """The columns as a pandas.DataFrame (needs pandas)."""
+        """The columns as a pandas.DataFrame indexed by t, units in df.attrs["units"]."""
     def write_mcap(
         self,
         path: PathLike,
@@ -118,7 +126,7 @@ class Sensitivities:
         """d column / d path over the samples."""
     def to_pandas(self) -> dict[str, Any]:
         """{"value": DataFrame of the samples, path: DataFrame of its derivatives, ...}
-        (each with the column t first; needs pandas)."""
+        (each indexed by t; needs pandas)."""
 
 @overload
 def run(
@@ -147,8 +155,27 @@ def run_many(
     *,
     threads: Optional[int] = None,
     outputs: Literal["samples", "summary"] = "samples",
-) -> list[Run]:
-    """Runs scenarios in parallel on Rust threads; results in input order."""
+    errors: Literal["raise", "return"] = "raise",
+    progress: Progress = None,
+) -> list[Union[Run, BaseException]]:
+    """Runs scenarios in parallel on Rust threads; results in input order (with
+    errors="return", a failed run's exception in its place)."""
+
+class Analytic(dict[str, Any]):
+    """sedof analytic --json, with to_pandas()."""
+    def to_pandas(self) -> Any: ...
+
+class Hill(dict[str, Any]):
+    """sedof hill --json, with to_pandas()."""
+    def to_pandas(self) -> Any: ...
+
+class Fit(dict[str, Any]):
+    """sedof fit --json, with to_pandas()."""
+    def to_pandas(self, table: Literal["params", "records"] = "params") -> Any: ...
+
+class Validation(dict[str, Any]):
+    """sedof validate --json, with to_pandas()."""
+    def to_pandas(self) -> Any: ...
 
 def scenarios() -> list[str]:
     """The names of the scenarios compiled into sedof."""
@@ -162,7 +189,7 @@ def analytic(
     r_pde: Optional[float] = None,
     f_m0: Optional[float] = None,
     c_h0: Optional[float] = None,
-) -> dict[str, Any]:
+) -> Analytic:
     """The closed forms (Eqs. 13-15, 22-25) as `sedof analytic --json` prints them."""
 
 def hill(
@@ -175,7 +202,7 @@ def hill(
     settle_rtol: Optional[float] = None,
     max_duration: Optional[float] = None,
     threads: Optional[int] = None,
-) -> dict[str, Any]:
+) -> Hill:
     """Steady-state sweeps and Hill's fit as `sedof hill --json` prints them."""
 
 def fit(
@@ -191,11 +218,11 @@ def fit(
     weights: Literal["noise", "equal"] = "noise",
     profile: bool = False,
     profile_points: int = 9,
-) -> dict[str, Any]:
+) -> Fit:
     """Fits scenario parameters to measured records as `sedof fit --json` prints it
     (`profiles` added when `profile` is true); bad input raises ScenarioError."""
 
-def validate() -> dict[str, Any]:
+def validate() -> Validation:
     """The validation suite's table as `sedof validate --json` prints it."""
 
 def read_mcap(path: PathLike) -> Run:

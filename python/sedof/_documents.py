@@ -17,7 +17,16 @@ def _pandas(what: str) -> Any:
 
 
 class Analytic(dict):
-    """What ``sedof.analytic`` returns: the document of ``sedof analytic --json``."""
+    """What ``sedof.analytic`` returns: the document of ``sedof analytic --json``.
+
+    A dict (equal to the CLI's JSON) with ``to_pandas()``.
+
+    Examples
+    --------
+    >>> doc = sedof.analytic(kappa=0.09, d_pde_max=2200.0)
+    >>> doc["inputs"]["kappa"], doc.to_pandas().loc["v_max", "unit"]
+    (0.09, 'm/s')
+    """
 
     UNITS = {
         "a": "N",
@@ -66,7 +75,16 @@ class Analytic(dict):
 
 
 class Hill(dict):
-    """What ``sedof.hill`` returns: the document of ``sedof hill --json``."""
+    """What ``sedof.hill`` returns: the document of ``sedof hill --json``.
+
+    A dict (equal to the CLI's JSON) with ``to_pandas()``: the steady states.
+
+    Examples
+    --------
+    >>> doc = sedof.hill("isotonic-clamp", points=6, mode="isotonic")
+    >>> round(doc["fit"]["a_rel"], 3), len(doc.to_pandas())
+    (0.25, 6)
+    """
 
     UNITS = {"f_m": "N", "v_m": "m/s", "kappa_eff": "1", "t": "s", "spread": "1"}
     """Units of the steady states' columns (``target`` is in N for ``isotonic`` points
@@ -99,7 +117,17 @@ class Hill(dict):
 
 
 class Fit(dict):
-    """What ``sedof.fit`` returns: the document of ``sedof fit --json``."""
+    """What ``sedof.fit`` returns: the document of ``sedof fit --json``.
+
+    A dict (equal to the CLI's JSON) with ``to_pandas("params")`` and
+    ``to_pandas("records")``.
+
+    Examples
+    --------
+    >>> doc = sedof.fit("scenarios/guenther2007", records, ["muscle.f_ae_max"])
+    >>> doc.to_pandas().loc["muscle.f_ae_max", "std_error"] > 0
+    True
+    """
 
     def to_pandas(self, table: str = "params") -> Any:
         """One of the fit's tables as a DataFrame.
@@ -149,7 +177,16 @@ class Fit(dict):
 
 
 class Validation(dict):
-    """What ``sedof.validate`` returns: the document of ``sedof validate --json``."""
+    """What ``sedof.validate`` returns: the document of ``sedof validate --json``.
+
+    A dict (equal to the CLI's JSON) with ``to_pandas()``: one row per check.
+
+    Examples
+    --------
+    >>> doc = sedof.validate()
+    >>> doc["passed"], doc["total"] == len(doc.to_pandas())
+    (True, True)
+    """
 
     def to_pandas(self) -> Any:
         """The checks as a DataFrame.
