@@ -133,8 +133,11 @@ def test_the_sobol_example_runs_against_the_scheduler(cluster, tmp_path):
     pytest.importorskip("matplotlib", reason="examples/sensitivity.py needs matplotlib")
     _, address = cluster
     out = tmp_path / "s.svg"
-    p = subprocess.run([sys.executable, str(REPO / "examples" / "sensitivity.py"), "--scheduler", address, "--n", "4",
+    p = subprocess.run([sys.executable, str(REPO / "examples" / "sensitivity.py"), "--scheduler", address, "--n", "32",
                         "--out", str(out)], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-3000:]
     assert f"({address})" in p.stdout and "cluster: 2 workers" in p.stdout
-    assert out.stat().st_size > 1000 and "112 runs" in p.stdout
+    assert out.stat().st_size > 1000 and "896 runs" in p.stdout
+    # the closed form A_rel = R_PDE / (1 - R_PDE) depends on r_pde alone: its total index
+    # is the largest by far, which a broken shipping of the samples would scramble
+    assert "A_rel" in p.stdout
