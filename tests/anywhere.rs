@@ -54,8 +54,8 @@ fn every_readme_tour_command_works_from_a_folder_outside_the_repository() {
     let mut ran = 0;
     for cmd in &tour {
         let c = cmd.trim_start();
-        if c.starts_with("D=") {
-            continue; // set below, to where the records are here
+        if c.starts_with("D=") || c.starts_with("export D=") {
+            continue; // set below, to where the records are here (exported for Python too)
         }
         assert!(c.starts_with("sedof "), "a tour line runs sedof: {c}");
         if c.contains("$D") && data.is_none() {
