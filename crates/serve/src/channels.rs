@@ -3,10 +3,12 @@
 //! the server's own `/serve/run` channel.
 //!
 //! Channels are kept by topic for as long as the server runs: a re-run streams on the
-//! same channels (same ids), so existing subscriptions receive it.
+//! same channels (same ids), so existing subscriptions receive it. Messages go to one
+//! client at a time (its SDK sink), so that a client that subscribes late gets the run
+//! without the others getting it again.
 
 use crate::recording::{ChannelInfo, Recording};
-use foxglove::{ChannelBuilder, Context, FoxgloveError, PartialMetadata, RawChannel, Schema};
+use foxglove::{ChannelBuilder, Context, FoxgloveError, PartialMetadata, RawChannel, Schema, SinkId};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -21,11 +23,11 @@ const RUN_SCHEMA: &str = r#"{
   "type": "object",
   "properties": {
     "run": {"type": "integer", "description": "Run counter: 1 for the scenario as loaded, one more for every accepted parameter change [1]"},
-    "stream": {"type": "integer", "description": "How many times this run has been streamed from its start (new subscriptions replay it) [1]"},
+    "stream": {"type": "integer", "description": "How many times this run has been streamed from its start to some client (0 for a run that was never streamed) [1]"},
     "scenario": {"type": "string", "description": "Scenario name [1]"},
     "samples": {"type": "integer", "description": "Output samples of the run [1]"},
     "changed": {"type": "object", "description": "Parameters set for this run, by dotted scenario path, with their new values [1]"},
-    "status": {"type": "string", "description": "completed, or why the run stopped early (its samples so far are streamed) [1]"}
+    "status": {"type": "string", "description": "completed; or why the run stopped early (its samples so far are streamed); or cancelled, replaced by a newer parameter change before it was streamed [1]"}
   },
   "required": ["run", "stream", "scenario", "samples", "changed", "status"],
   "additionalProperties": false
@@ -82,15 +84,22 @@ impl Channels {
         Ok(())
     }
 
-    /// Logs a message of the current recording's channel `k` at simulation time `log_time` (ns).
-    pub fn log(&self, k: usize, data: &[u8], log_time: u64) {
-        self.current[k].log_with_meta(data, PartialMetadata { log_time: Some(log_time) });
+    /// Logs a message of the current recording's channel `k` at simulation time `log_time`
+    /// (ns) to one client (`sink`), or to every subscriber (`None`).
+    pub fn log(&self, k: usize, data: &[u8], log_time: u64, sink: Option<SinkId>) {
+        self.current[k].log_with_meta_to_sink(data, PartialMetadata { log_time: Some(log_time) }, sink);
     }
 
-    /// Logs the `/serve/run` message (at simulation time 0).
-    pub fn log_run(&self, msg: &serde_json::Value) {
+    /// Logs a `/serve/run` message at simulation time `log_time` to one client, or to every
+    /// subscriber.
+    pub fn log_run(&self, msg: &serde_json::Value, log_time: u64, sink: Option<SinkId>) {
         let bytes = serde_json::to_vec(msg).unwrap_or_default();
-        self.run.log_with_meta(&bytes, PartialMetadata { log_time: Some(0) });
+        self.run.log_with_meta_to_sink(&bytes, PartialMetadata { log_time: Some(log_time) }, sink);
+    }
+
+    /// The index in the current recording of the channel of `topic`.
+    pub fn index(&self, topic: &str) -> Option<usize> {
+        self.current.iter().position(|c| c.topic() == topic)
     }
 }
 

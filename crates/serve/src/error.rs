@@ -13,6 +13,22 @@ pub enum ServeError {
         /// [`crate::SAMPLE_CAP`].
         cap: u64,
     },
+    /// The run's samples alone would pass the byte limit of one run (`--max-run-mb`).
+    #[error("the run has {samples} samples, at least {} MB recorded; the server keeps at most {} MB a run (--max-run-mb; lower output.rate or duration)", .at_least / 1_000_000, .limit / 1_000_000)]
+    TooBig {
+        /// `floor(duration · rate) + 1`.
+        samples: u64,
+        /// The fewest bytes these samples take.
+        at_least: u64,
+        /// The limit in bytes.
+        limit: u64,
+    },
+    /// The address is taken by another program (another `sedof serve`, say).
+    #[error("{addr} is in use (another server runs there: stop it, or pick another --port, 0 for any free one)")]
+    InUse {
+        /// `host:port`.
+        addr: String,
+    },
     /// The scenario was checked but the problem could not be set up (the checker's message).
     #[error("{0}")]
     Problem(String),

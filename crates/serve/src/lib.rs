@@ -3,9 +3,12 @@
 //! `sedof serve`: a live Foxglove WebSocket server of sedof runs, on Foxglove's own SDK
 //! (the `foxglove` crate, feature `websocket`). It advertises the channels of the MCAP
 //! file `sedof run` writes (same topics, schemas and encodings: the run goes through
-//! the same sink, into memory), streams a run paced at a chosen speed of simulation
-//! time, takes the scenario's numeric fields as parameters (re-checked by the scenario
-//! checker, then re-run) and follows the app's play, pause and seek controls.
+//! the same sink, into memory), streams each run once to each client, paced at a chosen
+//! speed of simulation time and a message rate the app keeps up with, takes the
+//! scenario's numeric fields as parameters (re-checked by the scenario checker, then
+//! re-run on a thread of its own, the latest change winning) and follows the app's play,
+//! pause and seek controls. Every resource has a limit of its own with an option:
+//! wall time and bytes per run, clients, queued bytes, solver budgets a client may set.
 //!
 //! * [`recording`]: one run in memory, read back from its MCAP file.
 //! * [`params`]: the scenario's numeric leaves as parameters, and back.

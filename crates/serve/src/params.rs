@@ -8,7 +8,7 @@
 //! by name works as `--set` does (the checker names an unknown field).
 
 use foxglove::websocket::{Parameter, ParameterValue};
-use sedof_core::scenario::{set, Scenario};
+use sedof_core::scenario::{set, Scenario, ScenarioError};
 use serde_json::{Number, Value};
 
 /// A numeric leaf: its dotted path and value.
@@ -52,10 +52,36 @@ pub fn parameters(scenario: &Scenario, names: &[String]) -> Vec<Parameter> {
     leaves(scenario.resolved()).iter().filter(|l| names.is_empty() || names.contains(&l.path)).map(parameter).collect()
 }
 
+/// Solver budgets a client may set, capped by the server's own options: a value above
+/// a cap is refused (a scenario file given to the server at start is not capped; the
+/// server's wall and byte limits still hold for it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Caps {
+    /// The most `solver.max_steps` a client may ask for (`--max-steps`).
+    pub max_steps: u64,
+    /// The most `solver.max_wall_time` a client may ask for, in s (`--max-run-seconds`).
+    pub max_wall_s: f64,
+}
+
+impl Caps {
+    /// No cap.
+    pub const NONE: Caps = Caps { max_steps: u64::MAX, max_wall_s: f64::INFINITY };
+}
+
+/// The scenario checker's problems as one short line (`muscle.f_ae_max = -5: must be >
+/// 0; duration = 0: must be > 0`): an app shows it as an alert's title, where the
+/// checker's heading and indented list would be cut before the first problem.
+pub fn short(e: &ScenarioError) -> String {
+    match e {
+        ScenarioError::Invalid(issues) => issues.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "),
+        other => other.to_string(),
+    }
+}
+
 /// `scenario` with the client's values put at their paths, checked again by the
-/// scenario checker. The error is the message to show (the checker's, or why a value
-/// is not a number).
-pub fn apply(scenario: &Scenario, params: &[Parameter]) -> Result<Scenario, String> {
+/// scenario checker, then against `caps`. The error is the message to show (the
+/// checker's problems in one line, or why a value is not a number or over a cap).
+pub fn apply(scenario: &Scenario, params: &[Parameter], caps: Caps) -> Result<Scenario, String> {
     if params.is_empty() {
         return Err("no parameter to set".into());
     }
@@ -71,7 +97,37 @@ pub fn apply(scenario: &Scenario, params: &[Parameter]) -> Result<Scenario, Stri
         };
         set::put(&mut v, &p.name, Value::Number(number)).map_err(|e| e.to_string())?;
     }
-    Scenario::from_value(&v).map_err(|e| e.to_string())
+    let checked = Scenario::from_value(&v).map_err(|e| short(&e))?;
+    let given = |name: &str| params.iter().find(|p| p.name == name).and_then(|p| p.value.as_ref());
+    let solver = checked.solver();
+    if let Some(x) = given("solver.max_steps") {
+        if solver.max_steps > caps.max_steps {
+            return Err(format!(
+                "solver.max_steps = {}: this server allows at most {} (sedof serve --max-steps)",
+                show(x),
+                caps.max_steps
+            ));
+        }
+    }
+    if let (Some(x), Some(wall)) = (given("solver.max_wall_time"), solver.max_wall_time) {
+        if wall > caps.max_wall_s {
+            return Err(format!(
+                "solver.max_wall_time = {}: this server allows at most {} s (sedof serve --max-run-seconds)",
+                show(x),
+                caps.max_wall_s
+            ));
+        }
+    }
+    Ok(checked)
+}
+
+/// A parameter value as the client gave it.
+fn show(v: &ParameterValue) -> String {
+    match v {
+        ParameterValue::Float64(x) => sedof_output::shortest(*x),
+        ParameterValue::Integer(i) => i.to_string(),
+        other => format!("{other:?}"),
+    }
 }
 
 #[cfg(test)]
@@ -105,7 +161,7 @@ mod tests {
         let one = parameters(&scenario(), &["muscle.r_pde".to_string(), "nope".to_string()]);
         assert_eq!(one, [Parameter::float64("muscle.r_pde", 0.2)]);
         // The same path through `--set` gives the same scenario.
-        let a = apply(&scenario(), &[Parameter::float64("muscle.f_ae_max", 40.0)]).unwrap();
+        let a = apply(&scenario(), &[Parameter::float64("muscle.f_ae_max", 40.0)], Caps::NONE).unwrap();
         let b = scenario().with_sets(&["muscle.f_ae_max=40.0"]).unwrap();
         assert_eq!(a.resolved(), b.resolved());
         assert_eq!(a.muscle().f_ae_max, 40.0);
@@ -129,13 +185,37 @@ mod tests {
 
     #[test]
     fn a_bad_value_gets_the_checkers_message_and_no_number_is_refused() {
-        let e = apply(&scenario(), &[Parameter::float64("muscle.f_ae_max", -5.0)]).unwrap_err();
+        let e = apply(&scenario(), &[Parameter::float64("muscle.f_ae_max", -5.0)], Caps::NONE).unwrap_err();
         assert!(e.contains("muscle.f_ae_max") && e.contains("-5"), "{e}");
-        let e = apply(&scenario(), &[Parameter::string("duration", "long")]).unwrap_err();
+        let e = apply(&scenario(), &[Parameter::string("duration", "long")], Caps::NONE).unwrap_err();
         assert!(e.contains("duration") && e.contains("must be a number"), "{e}");
-        let e = apply(&scenario(), &[Parameter::empty("duration")]).unwrap_err();
+        let e = apply(&scenario(), &[Parameter::empty("duration")], Caps::NONE).unwrap_err();
         assert!(e.contains("no value"), "{e}");
-        let e = apply(&scenario(), &[Parameter::float64("muscle.no_such_field", 1.0)]).unwrap_err();
+        let e = apply(&scenario(), &[Parameter::float64("muscle.no_such_field", 1.0)], Caps::NONE).unwrap_err();
         assert!(e.contains("no_such_field"), "{e}");
+    }
+    #[test]
+    fn the_message_is_the_checkers_problems_in_one_line_and_budgets_are_capped() {
+        let e = apply(&scenario(), &[Parameter::float64("muscle.f_ae_max", -5.0)], Caps::NONE).unwrap_err();
+        let checker = scenario().with("muscle.f_ae_max", -5.0).unwrap_err();
+        let ScenarioError::Invalid(issues) = &checker else { panic!("{checker}") };
+        assert_eq!(e, issues[0].to_string(), "the checker's own words, without its heading");
+        assert!(e.starts_with("muscle.f_ae_max = -5") && !e.contains('\n'), "{e}");
+        let two = [Parameter::float64("muscle.f_ae_max", -5.0), Parameter::float64("duration", -1.0)];
+        let e = apply(&scenario(), &two, Caps::NONE).unwrap_err();
+        assert_eq!(e.matches("; ").count(), 1, "{e}");
+        let caps = Caps { max_steps: 1000, max_wall_s: 10.0 };
+        let e =
+            apply(&scenario(), &[Parameter::integer("solver.max_steps", 9_000_000_000_000_000_000)], caps).unwrap_err();
+        assert_eq!(
+            e,
+            "solver.max_steps = 9000000000000000000: this server allows at most 1000 (sedof serve --max-steps)"
+        );
+        let e = apply(&scenario(), &[Parameter::float64("solver.max_wall_time", 3600.0)], caps).unwrap_err();
+        assert!(e.contains("at most 10 s") && e.contains("--max-run-seconds"), "{e}");
+        assert!(apply(&scenario(), &[Parameter::integer("solver.max_steps", 1000)], caps).is_ok());
+        // An unrelated change is not held to a cap the scenario file itself passes.
+        let big = scenario().with("solver.max_steps", 5000).unwrap();
+        assert!(apply(&big, &[Parameter::float64("muscle.f_ae_max", 40.0)], caps).is_ok());
     }
 }

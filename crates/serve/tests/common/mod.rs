@@ -47,21 +47,21 @@ impl sedof_serve::Report for Collect {
 }
 
 impl Server {
+    /// A server at `speed` without a rate limit (`--live-rate 0`), other options at their defaults.
     pub fn start(sc: Scenario, speed: f64, encoding: Encoding) -> Self {
+        Self::with(
+            sc,
+            sedof_serve::Options { port: 0, speed, encoding, live_rate: 0.0, ..sedof_serve::Options::default() },
+        )
+    }
+
+    /// A server with `opts`.
+    pub fn with(sc: Scenario, opts: sedof_serve::Options) -> Self {
         let cancel = Arc::new(AtomicBool::new(false));
         let lines = Arc::new(Mutex::new(Vec::new()));
         let (tx, rx) = mpsc::channel();
         let (c, l) = (cancel.clone(), lines.clone());
-        let thread = std::thread::spawn(move || {
-            let opts = sedof_serve::Options {
-                host: "127.0.0.1".into(),
-                port: 0,
-                speed,
-                encoding,
-                settle: Duration::from_millis(200),
-            };
-            sedof_serve::serve(sc, None, &opts, c, &mut Collect(tx, l))
-        });
+        let thread = std::thread::spawn(move || sedof_serve::serve(sc, None, &opts, c, &mut Collect(tx, l)));
         let addr = rx.recv_timeout(Duration::from_secs(60)).expect("the server reports its address");
         Server { addr, cancel, thread: Some(thread), lines }
     }
@@ -150,6 +150,41 @@ impl Client {
                 _ => {}
             }
         }
+    }
+
+    /// The next message, or `None` after `quiet` of silence.
+    pub async fn recv_within(&mut self, quiet: Duration) -> Option<Got> {
+        loop {
+            let m = match tokio::time::timeout(quiet, self.ws.next()).await {
+                Err(_) => return None,
+                Ok(m) => m.expect("the connection ended").unwrap(),
+            };
+            match m {
+                Message::Text(t) => return Some(Got::Json(serde_json::from_str(&t).unwrap())),
+                Message::Binary(b) => return Some(decode_binary(&b)),
+                _ => {}
+            }
+        }
+    }
+
+    /// Every message until `quiet` of silence.
+    pub async fn drain(&mut self, quiet: Duration) -> Vec<Got> {
+        let mut out = Vec::new();
+        while let Some(g) = self.recv_within(quiet).await {
+            out.push(g);
+        }
+        out
+    }
+
+    /// Data messages of `got` by topic, with log times.
+    pub fn by_topic(&self, got: &[Got]) -> BTreeMap<String, Vec<(u64, Vec<u8>)>> {
+        let mut out: BTreeMap<String, Vec<(u64, Vec<u8>)>> = BTreeMap::new();
+        for g in got {
+            if let Got::Data(sub, t, d) = g {
+                out.entry(self.subs[sub].clone()).or_default().push((*t, d.clone()));
+            }
+        }
+        out
     }
 
     pub async fn send(&mut self, v: Value) {
