@@ -202,9 +202,12 @@ async fn an_invalid_parameter_is_answered_with_the_checkers_message_and_changes_
     assert_eq!(status["level"], 2, "error level");
     let msg = status["message"].as_str().unwrap();
     assert!(msg.contains("muscle.f_ae_max") && msg.contains("-3"), "{msg}");
-    // The checker's own words.
-    let checker = scenario(0.25).with("muscle.f_ae_max", -3.0).unwrap_err().to_string();
-    assert_eq!(msg, checker);
+    // The checker's own words, its one problem without the heading, short enough for an
+    // alert's title.
+    let checker = scenario(0.25).with("muscle.f_ae_max", -3.0).unwrap_err();
+    let sedof_core::scenario::ScenarioError::Invalid(issues) = &checker else { panic!("{checker}") };
+    assert_eq!(msg, issues[0].to_string());
+    assert!(msg.starts_with("muscle.f_ae_max = -3") && msg.len() < 60, "{msg}");
     assert_eq!(values.unwrap()["parameters"], json!([{"name": "muscle.f_ae_max", "type": "float64", "value": 30.0}]));
     // A run longer than the cap is refused the same way, naming the cap.
     c.send(json!({"op": "setParameters", "parameters": [{"name": "output.rate", "value": 1e8}], "id": "long"})).await;

@@ -27,6 +27,14 @@ pub fn scenario(duration: f64) -> Scenario {
         .unwrap()
 }
 
+/// The quick-release scenario cut to 0.05 s (501 samples), released at 0.02 s.
+pub fn short() -> Scenario {
+    Scenario::from_json(include_str!("../../../../scenarios/quick-release.json"))
+        .unwrap()
+        .with_sets(&["protocol.release=0.02", "duration=0.05"])
+        .unwrap()
+}
+
 /// A server running in a thread; dropped: stopped.
 pub struct Server {
     pub addr: SocketAddr,
