@@ -257,6 +257,29 @@ fn the_hill_layout_names_real_fields_of_the_sweep_file() {
     );
     // The sweep's l_M is a device of the sweep (see docs/foxglove.md), not drawn.
     assert!(!drawn.iter().any(|d| d == "/hill/samples.l_m"));
+    // The closed form is drawn from its dense lists (a smooth line from 0 to l_M,max),
+    // the settled runs from theirs.
+    assert!(drawn.iter().any(|d| d == "/hill/curve.curve_f_m"), "{drawn:?}");
+    assert!(drawn.iter().any(|d| d == "/hill/curve.f_m"), "{drawn:?}");
+    let messages = sedof_output::read::read_messages(&out.join("hill.mcap")).unwrap();
+    let curve = &messages["/hill/curve"][0].fields;
+    let list = |k: &str| -> Vec<f64> { curve[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let (v, f) = (list("curve_shortening_velocity"), list("curve_f_m"));
+    assert!(v.len() >= 100 && v.len() == f.len(), "{} points", v.len());
+    assert_eq!(v[0], 0.0);
+    assert!(v.windows(2).all(|w| w[1] > w[0]) && f.windows(2).all(|w| w[1] < w[0]), "{v:?} {f:?}");
+    // isotonic-clamp: F_M,0 = 30 N at v = 0 and F_M = 0 at l_M,max = B / A · F_M,0 (Eq. 15).
+    assert!((f[0] - 30.0).abs() < 1e-9, "F(0) = {}", f[0]);
+    assert!(f[f.len() - 1].abs() < 1e-9, "F(l_M,max) = {}", f[f.len() - 1]);
+    // The settled runs lie on it: linear interpolation of the dense curve at each
+    // settled velocity is within 0.5 % of the closed form there.
+    let (sv, pf) = (list("shortening_velocity"), list("predicted_f_m"));
+    assert!(!sv.is_empty());
+    for (x, p) in sv.iter().zip(&pf) {
+        let k = v.partition_point(|u| u < x).clamp(1, v.len() - 1);
+        let y = f[k - 1] + (f[k] - f[k - 1]) * (x - v[k - 1]) / (v[k] - v[k - 1]);
+        assert!((y - p).abs() <= 5e-3 * p.abs().max(1.0), "at {x} m/s: {y} vs {p}");
+    }
     // Every shipped layout's file name ends in -layout.json.
     for e in std::fs::read_dir(root().join("docs/foxglove")).unwrap() {
         let n = e.unwrap().file_name().into_string().unwrap();

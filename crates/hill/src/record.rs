@@ -14,8 +14,10 @@
 //!   (`f_m`, `v_m`, shortening velocity `-dl_M/dt`, `settled`, settle time, spread).
 //! * `/hill/curve`: one message at log time 0 with the settled points as lists in order
 //!   of force (`shortening_velocity`, `f_m`) and the closed-form force at each velocity
-//!   (`predicted_f_m`, Eq. 9 = Eq. 10 with Eqs. 13-14): Foxglove's x-y plot pairs the
-//!   elements of arrays of one message, not fields of successive messages.
+//!   (`predicted_f_m`, Eq. 9 = Eq. 10 with Eqs. 13-14), and beside them the closed form
+//!   densely (`curve_shortening_velocity`, `curve_f_m`: [`CURVE_POINTS`] points from 0
+//!   to `l_M,max`, Eq. 15): Foxglove's x-y plot pairs the elements of arrays of one
+//!   message against one x list, not fields of successive messages.
 //! * Metadata `hill`: scenario name, closure, the fitted and predicted `A`, `B`, `F_M,0`
 //!   (Eqs. 10, 13-14).
 //!
@@ -44,11 +46,17 @@ struct SweepPoint {
     point: SteadyPoint,
 }
 
-/// The one message of `/hill/curve`: the settled points as lists, in order of force.
+/// Points of the dense closed form on `/hill/curve`.
+pub const CURVE_POINTS: usize = 101;
+
+/// The one message of `/hill/curve`: the settled points as lists, in order of force, and
+/// the closed form densely from 0 to `l_M,max`.
 struct SweepCurve {
     shortening_velocity: Vec<f64>,
     f_m: Vec<f64>,
     predicted_f_m: Vec<f64>,
+    curve_shortening_velocity: Vec<f64>,
+    curve_f_m: Vec<f64>,
 }
 
 impl SweepCurve {
@@ -67,10 +75,21 @@ impl SweepCurve {
             })
             .collect();
         pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+        // The hyperbola itself, evenly in shortening velocity from 0 (F_M,0) to l_M,max
+        // (F_M = 0, Eq. 15): an x-y plot draws it as a smooth line (through the settled
+        // velocities alone its last segment was a straight chord to the axis).
+        let v_max = s.v_max();
+        let curve_v: Vec<f64> = (0..CURVE_POINTS).map(|i| v_max * i as f64 / (CURVE_POINTS - 1) as f64).collect();
+        let curve_f: Vec<f64> = curve_v
+            .iter()
+            .map(|&v| s.predicted.force(-v, s.f_m0).filter(|f| f.is_finite()).map_or(0.0, |f| f.max(0.0)))
+            .collect();
         SweepCurve {
             shortening_velocity: pts.iter().map(|p| p.1).collect(),
             f_m: pts.iter().map(|p| p.0).collect(),
             predicted_f_m: pts.iter().map(|p| p.2).collect(),
+            curve_shortening_velocity: curve_v,
+            curve_f_m: curve_f,
         }
     }
 }
@@ -89,6 +108,18 @@ fn curve_fields() -> Vec<Field<SweepCurve>> {
             "N",
             "Closed-form force at that velocity (Eq. 9; Hill's hyperbola, Eq. 10, with A and B of Eqs. 13-14)",
             Get::Nums(|c| &c.predicted_f_m),
+        ),
+        Field::new(
+            "curve_shortening_velocity",
+            "m/s",
+            "Shortening velocity -dl_M/dt of the closed form: 101 points evenly from 0 to l_M,max (Eq. 15)",
+            Get::Nums(|c| &c.curve_shortening_velocity),
+        ),
+        Field::new(
+            "curve_f_m",
+            "N",
+            "Closed-form force at each of curve_shortening_velocity (Eq. 9 = Eq. 10 with A and B of Eqs. 13-14)",
+            Get::Nums(|c| &c.curve_f_m),
         ),
     ]
 }

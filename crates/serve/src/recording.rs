@@ -126,6 +126,11 @@ struct Counted {
 
 impl Write for Counted {
     fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        // Grow by at most 64 MiB at a time: doubling would reserve up to twice the limit.
+        if self.buf.len() + b.len() > self.buf.capacity() {
+            let step = self.buf.capacity().clamp(1 << 20, 64 << 20);
+            self.buf.reserve_exact(step.max(b.len()));
+        }
         self.buf.extend_from_slice(b);
         if self.buf.len() as u64 > self.limit && !self.over.swap(true, Ordering::SeqCst) {
             if let Some(c) = &self.cancel {

@@ -235,7 +235,10 @@ pub fn serve(
     let mut job = spawn_job(1, scenario.clone(), attachment.clone(), opts, tx.clone());
     let rec = loop {
         if cancel.load(Ordering::SeqCst) {
+            // Ctrl-C: end now; the run's thread stops at its next step, and what it
+            // recorded (its file may still be finishing) is of no use any more.
             job.cancel.store(true, Ordering::SeqCst);
+            return Ok(());
         }
         if job.stopped.is_none() && job.started.elapsed().as_secs_f64() > opts.max_run_seconds {
             job.stopped = Some(wall_limit(opts));

@@ -138,11 +138,14 @@ pub(crate) fn update(f: &Frame) -> SceneUpdate {
         size: Some(Vector3 { x: 4.0 * d, y: 2.0 * d, z: 0.2 * d }),
         color: color(0.6, 0.6, 0.6, 1.0),
     }];
+    // Labels stand clear of the elements and of each other (seen in Lichtblick, AE and
+    // PDE, the mass and its cube, F_M and the plate ran into each other): AE and SE to the
+    // left, PDE to the right at another height, F_M above the plate, the mass beside it.
     let mut texts = vec![
-        label("AE".into(), -1.2 * d, -0.5 * l_ae),
-        label("PDE".into(), 1.9 * d, -0.5 * l_ae),
-        label("SE".into(), -0.8 * d, -(l_ae + 0.5 * l_se)),
-        label(format!("F_M = {:.4} N", fin(f.f_m)), 2.5 * d, 0.8 * d),
+        label("AE".into(), -2.5 * d, -0.35 * l_ae),
+        label("PDE".into(), 3.0 * d, -0.65 * l_ae),
+        label("SE".into(), -2.5 * d, -(l_ae + 0.5 * l_se)),
+        label(format!("F_M = {:.4} N", fin(f.f_m)), 0.0, 2.0 * d),
     ];
     if f.mass {
         cubes.push(CubePrimitive {
@@ -150,7 +153,7 @@ pub(crate) fn update(f: &Frame) -> SceneUpdate {
             size: Some(Vector3 { x: 1.5 * d, y: 1.5 * d, z: 1.5 * d }),
             color: color(0.15, 0.25, 0.75, 1.0),
         });
-        texts.push(label("mass".into(), 1.4 * d, -l_m - 0.75 * d));
+        texts.push(label("mass".into(), 2.5 * d, -l_m - 0.75 * d));
     }
     let entity = SceneEntity {
         timestamp: Some(stamp(f.t)),
@@ -235,6 +238,27 @@ mod tests {
         assert_eq!(update(&frame(false)).entities[0].cubes.len(), 1);
         let texts: Vec<&str> = e.texts.iter().map(|t| t.text.as_str()).collect();
         assert_eq!(texts, ["AE", "PDE", "SE", "F_M = 4.9050 N", "mass"]);
+        // Labels apart: at least two widths from each other, and from every element's box.
+        let d = frame(true).width;
+        let xz = |p: Option<Pose>| p.and_then(|p| p.position).map(|v| (v.x, v.z)).unwrap();
+        let pos: Vec<(f64, f64)> = e.texts.iter().map(|t| xz(t.pose)).collect();
+        for (i, a) in pos.iter().enumerate() {
+            for b in &pos[i + 1..] {
+                assert!((a.0 - b.0).hypot(a.1 - b.1) >= 2.0 * d, "{a:?} and {b:?}");
+            }
+        }
+        let boxes = e
+            .cylinders
+            .iter()
+            .map(|c| (xz(c.pose), c.size.unwrap()))
+            .chain(e.cubes.iter().map(|c| (xz(c.pose), c.size.unwrap())));
+        for ((x, z), size) in boxes {
+            for p in &pos {
+                let out_x = (p.0 - x).abs() > 0.5 * size.x + 0.5 * d;
+                let out_z = (p.1 - z).abs() > 0.5 * size.z + 0.5 * d;
+                assert!(out_x || out_z, "label at {p:?} on the element at ({x}, {z})");
+            }
+        }
     }
 
     #[test]
