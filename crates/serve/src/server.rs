@@ -185,6 +185,8 @@ struct Engine<'a> {
     run: u64,
     /// Streams of the current run so far.
     streams: u64,
+    /// Whether any stream was started (the first needs no new session).
+    any_stream: bool,
     changed: Map<String, Value>,
     job: Option<Job>,
     peers: HashMap<ClientId, Peer>,
@@ -297,6 +299,7 @@ pub fn serve(
         rec: Some(rec),
         run: 1,
         streams: 0,
+        any_stream: false,
         changed: Map::new(),
         job: None,
         peers: HashMap::new(),
@@ -408,7 +411,14 @@ impl Engine<'_> {
             return;
         }
         self.streams += 1;
-        // The time goes back to 0: the apps drop what they show of an earlier stream.
+        // A new session (a server info with a new session id) makes the apps drop what
+        // they show of an earlier stream: Lichtblick 1.28 keeps its live plots across a
+        // time that goes back, but starts afresh on a new session. Then the time starts
+        // at 0.
+        if self.any_stream {
+            self.handle.clear_session(None);
+        }
+        self.any_stream = true;
         self.handle.broadcast_time(0);
         self.stream = Some(Stream {
             members,
