@@ -87,6 +87,12 @@ fn bad_flags_and_a_run_beyond_the_cap_are_refused_before_serving() {
         (vec!["serve", s, "--host", "localhost:1"], "--host = localhost:1"),
         (vec!["serve", s, "--set", "muscle.f_ae_max=-1"], "muscle.f_ae_max"),
         (vec!["serve", s, "--set", "output.rate=1e8"], "at most 1000000"),
+        // Every limit is checked before serving (issue 36), and a first run that alone
+        // passes the byte limit is refused naming it.
+        (vec!["serve", s, "--max-run-seconds", "0"], "--max-run-seconds = 0: must be a number > 0"),
+        (vec!["serve", s, "--max-clients", "0"], "--max-clients = 0: must be a whole number >= 1"),
+        (vec!["serve", s, "--max-run-mb", "1"], "--max-run-mb"),
+        (vec!["serve", s, "--live-rate", "-3"], "--live-rate = -3"),
     ] {
         let o = sedof(dir.path(), &args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -111,6 +117,13 @@ fn serve_help_shows_the_connection_steps_and_every_flag() {
         "ws://127.0.0.1:8765",
         "Parameters panel",
         "130",
+        "--live-rate",
+        "--display-rate",
+        "--max-run-seconds",
+        "--max-run-mb",
+        "--max-clients",
+        "--max-queue-mb",
+        "--max-steps",
     ] {
         assert!(help.contains(want), "{want} missing from:\n{help}");
     }

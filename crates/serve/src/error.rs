@@ -14,7 +14,7 @@ pub enum ServeError {
         cap: u64,
     },
     /// The run's samples alone would pass the byte limit of one run (`--max-run-mb`).
-    #[error("the run has {samples} samples, at least {} MB recorded; the server keeps at most {} MB a run (--max-run-mb; lower output.rate or duration)", .at_least / 1_000_000, .limit / 1_000_000)]
+    #[error("the run has {samples} samples, at least {:.1} MB recorded; the server keeps at most {:.1} MB a run (--max-run-mb; lower output.rate or duration)", *.at_least as f64 / 1e6, *.limit as f64 / 1e6)]
     TooBig {
         /// `floor(duration · rate) + 1`.
         samples: u64,
