@@ -259,8 +259,8 @@ fn the_hill_layout_names_real_fields_of_the_sweep_file() {
     assert!(!drawn.iter().any(|d| d == "/hill/samples.l_m"));
     // The closed form is drawn from its dense lists (a smooth line from 0 to l_M,max),
     // the settled runs from theirs.
-    assert!(drawn.iter().any(|d| d == "/hill/curve.curve_f_m"), "{drawn:?}");
-    assert!(drawn.iter().any(|d| d == "/hill/curve.f_m"), "{drawn:?}");
+    assert!(drawn.iter().any(|d| d == "/hill/curve.curve_f_m[:]"), "{drawn:?}");
+    assert!(drawn.iter().any(|d| d == "/hill/curve.f_m[:]"), "{drawn:?}");
     let messages = sedof_output::read::read_messages(&out.join("hill.mcap")).unwrap();
     let curve = &messages["/hill/curve"][0].fields;
     let list = |k: &str| -> Vec<f64> { curve[k].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
