@@ -3,8 +3,17 @@
 //! "duration": 0.2` would run 0.2 s; the loader refuses such a file instead, naming the
 //! key's path and where both stand.
 
-use super::read::JsonError;
 use std::collections::HashMap;
+
+/// A key given twice: where the second one stands (1-based line and column), its dotted
+/// path, and where the first one stands.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Duplicate {
+    pub line: usize,
+    pub column: usize,
+    pub path: String,
+    pub first: (usize, usize),
+}
 
 /// A container being scanned: an object with the keys seen so far (and where), or an
 /// array with the index of its current item.
@@ -34,9 +43,9 @@ fn path_of(stack: &[Frame], key: &str) -> String {
     parts.join(".")
 }
 
-/// The first key that an object of `text` (valid JSON) repeats, as an error at the second
-/// occurrence naming the first; `None` when every object's keys are distinct.
-pub(super) fn first_duplicate(text: &str) -> Option<JsonError> {
+/// The first key that an object of `text` (valid JSON) repeats; `None` when every
+/// object's keys are distinct.
+pub(super) fn first_duplicate(text: &str) -> Option<Duplicate> {
     let bytes = text.as_bytes();
     let mut stack: Vec<Frame> = Vec::new();
     let mut i = 0;
@@ -76,16 +85,7 @@ pub(super) fn first_duplicate(text: &str) -> Option<JsonError> {
                         let here = position(text, start);
                         if let Some(&(l0, c0)) = keys.get(&name) {
                             let path = path_of(&stack[..stack.len() - 1], &name);
-                            return Some(JsonError {
-                                line: here.0,
-                                column: here.1,
-                                path,
-                                token: None,
-                                rule: format!(
-                                    "is given twice, first at line {l0}, column {c0} (only one value per key is allowed: remove one)"
-                                ),
-                                duplicate_key: true,
-                            });
+                            return Some(Duplicate { line: here.0, column: here.1, path, first: (l0, c0) });
                         }
                         keys.insert(name.clone(), here);
                         *key = Some(name);

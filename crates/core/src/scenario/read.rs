@@ -430,7 +430,17 @@ impl fmt::Display for JsonError {
 pub fn parse_json(text: &str) -> Result<Value, JsonError> {
     let value = parse_syntax(text)?;
     match super::duplicates::first_duplicate(text) {
-        Some(e) => Err(e),
+        Some(d) => Err(JsonError {
+            line: d.line,
+            column: d.column,
+            path: d.path,
+            token: None,
+            rule: format!(
+                "is given twice, first at line {}, column {} (only one value per key is allowed: remove one)",
+                d.first.0, d.first.1
+            ),
+            duplicate_key: true,
+        }),
         None => Ok(value),
     }
 }
