@@ -73,16 +73,15 @@ def test_fit_refuses_bad_input_naming_field_value_and_rule(tmp_path):
         sedof.fit(FOLDER, [bad], ["muscle.f_ae_max"])
 
 
-@needs_data
-def test_a_block_bootstrap_fit_is_the_cli_document():
+def test_a_block_bootstrap_fit_is_the_cli_document(qr_record):
     """Issue 34: the bootstrap section (seeded) and the stationarity and model-comparison
     entries are the command line's."""
     mine = sedof.fit(
-        FOLDER, [RECORD], ["muscle.f_ae_max"], max_iterations=4,
+        FOLDER, [qr_record], ["muscle.f_ae_max"], max_iterations=4,
         uncertainty="block-bootstrap", replicates=20, seed=5,
     )
     theirs = cli_json(
-        "fit", FOLDER, str(RECORD), "--param", "muscle.f_ae_max", "--max-iterations", "4", "-q",
+        "fit", FOLDER, str(qr_record), "--param", "muscle.f_ae_max", "--max-iterations", "4", "-q",
         "--uncertainty", "block-bootstrap", "--replicates", "20", "--seed", "5",
     )
     assert mine == theirs
@@ -91,4 +90,4 @@ def test_a_block_bootstrap_fit_is_the_cli_document():
     for key in ("gradient_norm", "stationary", "rss", "aic", "bic", "on_bound", "warnings"):
         assert key in mine
     with pytest.raises(ValueError, match="replicates = 3"):
-        sedof.fit(FOLDER, [RECORD], ["muscle.f_ae_max"], uncertainty="block-bootstrap", replicates=3)
+        sedof.fit(FOLDER, [qr_record], ["muscle.f_ae_max"], uncertainty="block-bootstrap", replicates=3)
