@@ -46,7 +46,8 @@ def test_fit_with_a_profile_is_the_cli_document(qr_record):
     )
     assert mine == theirs
     (prof,) = mine["profiles"]
-    assert prof["path"] == "muscle.f_ae_max" and len(prof["points"]) == 3
+    # The grid's points, then the refits of the root search for each end (issue 34).
+    assert prof["path"] == "muscle.f_ae_max" and len(prof["points"]) >= 3
     assert prof["lower"] < prof["optimum"] < prof["upper"] and prof["flat"] is False
 
 
